@@ -1,4 +1,4 @@
-"""Throughput of one full SPH step on a 3D periodic glass-like box (a jittered hcp lattice).
+"""Throughput of one full SPH step on a 3D periodic glass-like box (a jittered cubic lattice).
 
     python benchmarks/throughput.py [--sizes 32 64 128] [--threads 1 2] [--steps 6]
 
@@ -39,8 +39,8 @@ def make_sim(n: int, seed: int = 1):
             "setup": "uniform",
             "dim": 3,
             "n": n,
-            "lattice": "close-packed",
-            "jitter": 0.3,
+            "lattice": "cubic",
+            "jitter": 0.35,
             "seed": seed,
         },
         "time": {"t_end": 1.0},

@@ -134,6 +134,7 @@ PLUGIN_COMMANDS: dict[str, tuple[str, str]] = {
     "plot": ("lucy.commands.plot", "profile of a snapshot (vs exact solution) or energy.csv"),
     "movie": ("lucy.commands.movie", "a movie (mp4 or gif) of renders of every snapshot"),
     "info": ("lucy.commands.info", "summary of a snapshot: N, time, box, fields, totals"),
+    "verify": ("lucy.verify.cli", "the verification battery: exact solutions, L1, convergence"),
 }
 
 

@@ -6,6 +6,14 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import sedov, sod, uniform
+from . import gresho, kh, noh, sedov, sod, soundwave, uniform
 
-SETUPS: dict[str, ModuleType] = {"sod": sod, "sedov": sedov, "uniform": uniform}
+SETUPS: dict[str, ModuleType] = {
+    "sod": sod,
+    "sedov": sedov,
+    "uniform": uniform,
+    "gresho": gresho,
+    "kh": kh,
+    "noh": noh,
+    "soundwave": soundwave,
+}

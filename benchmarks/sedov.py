@@ -1,0 +1,92 @@
+"""3D Sedov-Taylor blast: global against individual (block) timesteps.
+
+    python benchmarks/sedov.py [--n 64] [--t-end 0.1] [--threads 2]
+
+Runs the built-in ``sedov`` problem (gamma = 5/3, E = 1, rho = 1, hcp lattice of ~n^3 particles)
+to t_end twice, with ``time.stepping = "global"`` and ``"individual"``, and prints for each the
+wall and CPU time, steps, particle-updates (single-particle density + force evaluations), the
+updates per second, and the shock-radius error against Sedov-Taylor (``lucy.verify.sedov``:
+R_fit, the kernel-smoothed self-similar profile fitted to the particles; R_mass, the radius of
+the shocked mass; also the peak- and half-height radii) and the total-energy error. The numba
+compile is done on a tiny run first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+
+
+def run(n: int, t_end: float, stepping: str) -> dict:
+    from lucy.setups import sedov
+    from lucy.simulation import Simulation
+    from lucy.verify.sedov import measure
+
+    out = tempfile.mkdtemp(prefix="lucy-sedov-")
+    sim = Simulation.from_config(
+        "sedov",
+        overrides=[
+            f"initial_conditions.n={n}",
+            f"time.t_end={t_end}",
+            f"output.dt={t_end}",
+            f"time.stepping={stepping}",
+        ],
+        outdir=out,
+    )
+    w0, c0 = time.perf_counter(), time.process_time()
+    summary = sim.run(progress=False, quiet=True)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    p = sim.particles
+    m = measure(
+        sim, sedov.Params(**sim.config.initial_conditions.params), 3, sim.config.hydro.kernel
+    )
+    return {
+        "stepping": stepping,
+        "N": p.n,
+        "wall": wall,
+        "cpu": cpu,
+        "steps": sim.step_count,
+        "updates": sim.particle_updates,
+        "rebuilds": sim.n_rebuilds,
+        "woken": sim.n_woken,
+        "dE": summary["energy_drift"],
+        **{k.replace("err_", "R_"): v for k, v in m.items() if k.startswith("err_")},
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=64)
+    ap.add_argument("--t-end", type=float, default=0.1)
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args()
+    import numba
+
+    import lucy
+
+    numba.set_num_threads(args.threads)
+    run(8, 0.01, "global")  # compile
+    run(8, 0.01, "individual")
+    print(
+        f"lucy {lucy.__version__}, numba {numba.__version__}, {numba.get_num_threads()} "
+        f"threads; 3D Sedov n = {args.n}, t_end = {args.t_end}"
+    )
+    rows = [run(args.n, args.t_end, s) for s in ("global", "individual")]
+    for r in rows:
+        errs = ", ".join(f"{k} {100 * r[k]:+.2f}%" for k in r if k.startswith("R_"))
+        print(
+            f"{r['stepping']:>10s}: N = {r['N']}, {r['steps']} steps, wall {r['wall']:.1f} s, "
+            f"CPU {r['cpu']:.1f} s, {r['updates']:.3g} particle-updates "
+            f"({r['updates'] / r['wall']:.3g}/s), {r['rebuilds']} list builds, "
+            f"{r['woken']} woken; shock radius: {errs}; energy error {r['dE']:+.2e}"
+        )
+    g, i = rows
+    print(
+        f"individual / global: wall time x{i['wall'] / g['wall']:.3f} "
+        f"(speed-up {g['wall'] / i['wall']:.2f}), updates x{i['updates'] / g['updates']:.3f}"
+    )
+
+
+if __name__ == "__main__":
+    main()
