@@ -1,10 +1,11 @@
 """Throughput of one full SPH step on a 3D periodic glass-like box (a jittered cubic lattice).
 
-    python benchmarks/throughput.py [--sizes 32 64 128] [--threads 1 2] [--steps 6]
+    python benchmarks/throughput.py [--sizes 32 64 128] [--threads 1 2] [--steps 12]
 
 For each N = n^3 (each in a fresh process, so the peak memory is its own) it prints:
-  * step: the median wall and CPU time of a full step (kick-drift-kick: neighbour lists when
-    due, density with the h iteration, EOS, forces, timestep) and particle-updates/s;
+  * step: the mean wall and CPU time of a full step (kick-drift-kick: neighbour lists when
+    due, density with the h iteration, EOS, forces, timestep) over --steps consecutive steps,
+    rebuilds included, and particle-updates/s; "between rebuilds" is the median step;
   * step+nb: the same with the neighbour lists rebuilt (Morton sort + search) every step;
   * density: one density pass alone (h already converged), pair interactions/s counting the
     pairs with r < 2h (the mean neighbour number includes the particle itself);
@@ -91,7 +92,10 @@ def worker(n: int, threads: int, steps: int) -> dict:
         sim.step(sim.timestep())
 
     rebuilds0, steps0 = sim.n_rebuilds, sim.step_count
-    w_step, c_step = _timed(step, steps)
+    w0, c0 = time.perf_counter(), time.process_time()
+    w_med, _ = _timed(step, steps)
+    w_step = (time.perf_counter() - w0) / steps
+    c_step = (time.process_time() - c0) / steps
     natural = (sim.n_rebuilds - rebuilds0) / max(sim.step_count - steps0, 1)
     w_nb, c_nb = _timed(step_nb, max(3, steps // 2))
     w_den, c_den = _timed(sim.compute_density, steps)
@@ -105,6 +109,7 @@ def worker(n: int, threads: int, steps: int) -> dict:
         "load_s": load,
         "step_wall": w_step,
         "step_cpu": c_step,
+        "step_median": w_med,
         "rebuilds_per_step": natural,
         "stepnb_wall": w_nb,
         "stepnb_cpu": c_nb,
@@ -138,7 +143,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[32, 64, 128])
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--steps", type=int, default=6)
+    ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--worker", type=int, nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--no-cold", action="store_true", help="skip the cold-compile measurement")
     args = ap.parse_args()
@@ -182,7 +187,8 @@ def main() -> None:
                 f"N = {n}^3 = {N:>8d}, {threads} thread(s): "
                 f"step {r['step_wall']:.3f} s wall / {r['step_cpu']:.3f} s CPU "
                 f"= {N / r['step_wall']:.3g} particle-updates/s "
-                f"({r['rebuilds_per_step']:.2f} list rebuilds/step); "
+                f"({r['rebuilds_per_step']:.2f} list rebuilds/step; between rebuilds "
+                f"{r['step_median']:.3f} s); "
                 f"step+nb {r['stepnb_wall']:.3f} s = {N / r['stepnb_wall']:.3g} /s; "
                 f"density pass {r['density_wall']:.3f} s = "
                 f"{N * r['neighbours'] / r['density_wall']:.3g} pair interactions/s; "

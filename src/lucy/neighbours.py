@@ -193,10 +193,24 @@ def min_image(dx, period):
 
 @njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def _gather_cells(
-    x, radius, lo, width, ncell, period, cell_start, rank, lin_of_rank, counts, offsets, out, fill
+    x,
+    radius,
+    lo,
+    width,
+    ncell,
+    period,
+    cell_start,
+    rank,
+    lin_of_rank,
+    counts,
+    nmiss,
+    offsets,
+    out,
+    fill,
 ):
-    # counts[a] = #b with r_ab < R_a (fill=False); with fill=True also write them to
-    # out[offsets[a]:], as b when r_ab < R_b too and as -1 - b when b's own search misses a.
+    # counts[a] = #b with r_ab < R_a and nmiss[a] = #b of those with r_ab >= R_b (fill=False);
+    # with fill=True write them to out[offsets[a]:], as b when r_ab < R_b too and as -1 - b
+    # when b's own search misses a.
     # Cell by cell: the candidates of a cell (the particles of every cell within the cell's
     # largest radius) are copied once, with their periodic shift, into contiguous arrays that
     # each particle of the cell then scans in a vectorisable loop.
@@ -282,6 +296,7 @@ def _gather_cells(
             ra2 = radius[a] * radius[a]
             k = 0
             if not fill:
+                km = 0
                 for j in range(nc):
                     dx = xa0 - cx[j]
                     dx -= L0 * np.rint(dx * iL0)
@@ -289,7 +304,11 @@ def _gather_cells(
                     dy -= L1 * np.rint(dy * iL1)
                     dz = xa2 - cz[j]
                     dz -= L2 * np.rint(dz * iL2)
-                    k += 1 if dx * dx + dy * dy + dz * dz < ra2 else 0
+                    rr2 = dx * dx + dy * dy + dz * dz
+                    inside = rr2 < ra2
+                    k += 1 if inside else 0
+                    km += 1 if inside and rr2 >= cr2[j] else 0
+                nmiss[a] = km
             else:
                 # distances in a vectorised pass, then a branch-free compaction
                 for j in range(nc):
@@ -309,59 +328,57 @@ def _gather_cells(
             counts[a] = k
 
 
-@njit(cache=True, parallel=True)
-def _count_flagged(goff, gidx):
-    n = goff.shape[0] - 1
-    nflag = np.zeros(n, dtype=np.int64)
-    for a in prange(n):
-        c = 0
-        for k in range(goff[a], goff[a + 1]):
-            if gidx[k] < 0:
-                c += 1
-        nflag[a] = c
-    return nflag
-
-
 @njit(cache=True)
-def _count_extra(goff, gidx, nflag):
-    n = goff.shape[0] - 1
+def _count_extra(offsets, idx, counts, nmiss):
+    # extra[b] = #a whose list holds b flagged (-1 - b): b's own search missed a
+    n = counts.shape[0]
     extra = np.zeros(n, dtype=np.int64)
     for a in range(n):
-        if nflag[a] == 0:
+        if nmiss[a] == 0:
             continue
-        for k in range(goff[a], goff[a + 1]):
-            if gidx[k] < 0:
-                extra[-1 - gidx[k]] += 1
+        for k in range(offsets[a], offsets[a] + counts[a]):
+            if idx[k] < 0:
+                extra[-1 - idx[k]] += 1
     return extra
 
 
-@njit(cache=True, parallel=True)
-def _copy_gather(goff, gidx, offsets, idx):
-    n = goff.shape[0] - 1
-    for a in prange(n):
-        o = offsets[a]
-        for k in range(goff[a], goff[a + 1]):
-            b = gidx[k]
-            idx[o] = b if b >= 0 else -1 - b
-            o += 1
+@njit(cache=True)
+def _spread(goff, offsets, counts, idx):
+    # move the list of a from goff[a] to offsets[a] >= goff[a], in place (from the end, so no
+    # entry is overwritten before it moves), opening room for the extras after each list
+    n = counts.shape[0]
+    for a in range(n - 1, -1, -1):
+        src = goff[a]
+        dst = offsets[a]
+        if dst == src:
+            break  # offsets - goff is non-decreasing: the lists before a stay put
+        for t in range(counts[a] - 1, -1, -1):
+            idx[dst + t] = idx[src + t]
 
 
 @njit(cache=True)
-def _append_extra(goff, gidx, nflag, offsets, idx):
+def _append_extra(offsets, idx, counts, nmiss):
     # add a to the list of every b whose own search missed a (r_ab < R_a, r_ab >= R_b)
-    n = goff.shape[0] - 1
+    n = counts.shape[0]
     fill = np.empty(n, dtype=np.int64)
     for a in range(n):
-        fill[a] = offsets[a] + (goff[a + 1] - goff[a])
+        fill[a] = offsets[a] + counts[a]
     for a in range(n):
-        if nflag[a] == 0:
+        if nmiss[a] == 0:
             continue
-        for k in range(goff[a], goff[a + 1]):
-            b = gidx[k]
+        for k in range(offsets[a], offsets[a] + counts[a]):
+            b = idx[k]
             if b < 0:
                 b = -1 - b
                 idx[fill[b]] = a
                 fill[b] += 1
+
+
+@njit(cache=True, parallel=True)
+def _unflag(idx):
+    for k in prange(idx.shape[0]):
+        b = idx[k]
+        idx[k] = b if b >= 0 else -1 - b
 
 
 def cell_starts(x: np.ndarray, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
@@ -389,21 +406,24 @@ def build_lists(
     lin_of_rank = np.empty_like(rank)
     lin_of_rank[rank] = np.arange(len(rank))
     counts = np.zeros(n, dtype=np.int64)
+    nmiss = np.zeros(n, dtype=np.int64)
     args = (x, radius, grid.lo, grid.width, grid.ncell, grid.period, start, rank, lin_of_rank)
-    _gather_cells(*args, counts, np.zeros(1, dtype=np.int64), np.zeros(1, dtype=INDEX), False)
+    _gather_cells(*args, counts, nmiss, np.zeros(1, dtype=np.int64), np.zeros(1, INDEX), False)
     goff = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(counts, out=goff[1:])
-    gidx = np.empty(goff[-1], dtype=INDEX)
-    _gather_cells(*args, counts, goff, gidx, True)
-    nflag = _count_flagged(goff, gidx)
-    extra = _count_extra(goff, gidx, nflag) if symmetric else np.zeros(n, dtype=np.int64)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(counts + extra, out=offsets[1:])
-    idx = np.empty(offsets[-1], dtype=INDEX)
-    _copy_gather(goff, gidx, offsets, idx)
-    if symmetric:
-        _append_extra(goff, gidx, nflag, offsets, idx)
-    del gidx
+    # one array holds the gather lists and, in the symmetric case, the extras (each missed
+    # pair adds one entry to the list of the particle that missed it): no second copy
+    nextra = int(nmiss.sum()) if symmetric else 0
+    idx = np.empty(goff[-1] + nextra, dtype=INDEX)
+    _gather_cells(*args, counts, nmiss, goff, idx, True)
+    offsets = goff
+    if nextra:
+        extra = _count_extra(goff, idx, counts, nmiss)
+        offsets = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(counts + extra, out=offsets[1:])
+        _spread(goff, offsets, counts, idx)
+        _append_extra(offsets, idx, counts, nmiss)
+    _unflag(idx)
     return NeighbourList(
         offsets=offsets, idx=idx, radius=radius.copy(), x0=x.copy(), period=grid.period.copy()
     )

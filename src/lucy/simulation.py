@@ -269,6 +269,10 @@ class Simulation:
         order = nb.spatial_order(p.x, grid)
         self._permute(order)
         radius = radius[order]
+        # free the old lists and the pair-loop rows first (the rows are repacked whole on
+        # the next use): the peak memory holds one set of lists
+        self.nlist = None
+        self._pack = None
         self.nlist = nb.build_lists(p.x, radius, grid)
         self.n_rebuilds += 1
 
