@@ -302,7 +302,9 @@ class Simulation:
             nl = self.nlist
             d, dmax = self._drifts()
             hmax = (nl.radius - d - dmax) / ph.support
-            sgn = np.sign(p.divv_prev) if ph.alpha_switch == SWITCH_CD else self._zeros()
+            # the sign-weighted sum (Cullen & Dehnen 2010, eq. 17) serves only their switch;
+            # without it any finite array will do (the masses: ratio = 1, no extra memory)
+            sgn = np.sign(p.divv_prev) if ph.alpha_switch == SWITCH_CD else p.m
             dens.density(
                 self.active,
                 p.x,
@@ -343,12 +345,6 @@ class Simulation:
                 f"h-rho iteration did not converge for particle "
                 f"{int(p.ids[i])} at t = {self.time:.6g} (h = {p.h[i]:.4g})"
             )
-
-    def _zeros(self) -> np.ndarray:
-        z = self.aux.get("zeros")
-        if z is None or len(z) != self.particles.n:
-            z = self.aux["zeros"] = np.zeros(self.particles.n)
-        return z
 
     def compute_derivatives(self, t_eval: float | None = None) -> None:
         """All time derivatives of the active particles from the current state, evaluated at
