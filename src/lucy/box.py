@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit, prange
 
 
 @dataclass
@@ -44,12 +45,7 @@ class Box:
         """Wrap positions (N, 3) into [lo, lo + size) on periodic axes, in place."""
         for k in range(self.dim):
             if self.periodic[k]:
-                y = x[:, k]
-                np.subtract(y, self.lo[k], out=y)
-                np.mod(y, self.size[k], out=y)
-                # mod can return exactly size for tiny negative values
-                y[y >= self.size[k]] -= self.size[k]
-                np.add(y, self.lo[k], out=y)
+                _wrap_axis(x, k, float(self.lo[k]), float(self.size[k]))
 
     def minimum_image(self, dx: np.ndarray) -> np.ndarray:
         """Separation vectors (..., 3) mapped to the nearest periodic image (copy)."""
@@ -59,3 +55,17 @@ class Box:
                 L = self.size[k]
                 dx[..., k] -= L * np.round(dx[..., k] / L)
         return dx
+
+
+@njit(cache=True, parallel=True)
+def _wrap_axis(x, k, lo, size):
+    # y = (x - lo) mod size, as numpy's floor-mod (fmod, then shifted to the sign of size);
+    # a result of exactly size (tiny negative y) becomes 0
+    for a in prange(x.shape[0]):
+        y = x[a, k] - lo
+        r = y if 0.0 <= y < size else np.fmod(y, size)
+        if r != 0.0 and r < 0.0:
+            r += size
+        if r >= size:
+            r -= size
+        x[a, k] = r + lo

@@ -102,7 +102,9 @@ class OutputConfig:
 class NeighbourConfig:
     """``[neighbours]``: Verlet skin of the reused neighbour lists (fraction of the support)."""
 
-    skin: float = 0.15
+    # default: 0.15 with global timesteps (fastest per step), 0.3 with individual ones, where
+    # a rebuild of every list, forced by the few fastest particles, outweighs longer lists
+    skin: float | None = None
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 
 import numpy as np
+from numba import njit, prange
 
 _VEC = ("x", "v", "a", "curlv")
 _SCAL = (
@@ -114,13 +115,17 @@ class Particles:
 
     # -- diagnostics ---------------------------------------------------------------------
     def kinetic_energy(self) -> float:
-        return float(0.5 * np.sum(self.m * np.sum(self.v * self.v, axis=1)))
+        return float(_sums(self.m, self.v, self.u)[0])
 
     def thermal_energy(self) -> float:
-        return float(np.sum(self.m * self.u))
+        return float(_sums(self.m, self.v, self.u)[1])
 
     def momentum(self) -> np.ndarray:
-        return (self.m[:, None] * self.v).sum(axis=0)
+        return _sums(self.m, self.v, self.u)[2:]
+
+    def totals(self) -> np.ndarray:
+        """(kinetic energy, thermal energy, px, py, pz) in one pass."""
+        return _sums(self.m, self.v, self.u)
 
 
 def _vec(a, n: int) -> np.ndarray:
@@ -130,3 +135,29 @@ def _vec(a, n: int) -> np.ndarray:
     out = np.zeros((n, 3))
     out[:, : a.shape[1]] = a[:, :3]
     return out
+
+
+_BLOCK = 128
+
+
+@njit(cache=True, parallel=True)
+def _block_sums(m, v, u):
+    # per block of _BLOCK particles: (sum m v^2 / 2, sum m u, sum m v_x, sum m v_y, sum m v_z)
+    n = m.shape[0]
+    nb = (n + _BLOCK - 1) // _BLOCK
+    out = np.zeros((nb, 5))
+    for ib in prange(nb):
+        for a in range(ib * _BLOCK, min(n, (ib + 1) * _BLOCK)):
+            ma = m[a]
+            out[ib, 0] += 0.5 * ma * (v[a, 0] * v[a, 0] + v[a, 1] * v[a, 1] + v[a, 2] * v[a, 2])
+            out[ib, 1] += ma * u[a]
+            out[ib, 2] += ma * v[a, 0]
+            out[ib, 3] += ma * v[a, 1]
+            out[ib, 4] += ma * v[a, 2]
+    return out
+
+
+def _sums(m: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Totals in one parallel pass, summed in blocks and then pairwise (numpy), so that the
+    round-off stays at numpy's level and does not depend on the thread count."""
+    return _block_sums(m, v, u).sum(axis=0)

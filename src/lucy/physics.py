@@ -95,5 +95,9 @@ class Physics:
             c_iso=hy.cs,
             courant=cfg.time.courant,
             c_force=cfg.time.force,
-            skin=cfg.neighbours.skin,
+            skin=(
+                cfg.neighbours.skin
+                if cfg.neighbours.skin is not None
+                else (0.3 if cfg.time.stepping == "individual" else 0.15)
+            ),
         )

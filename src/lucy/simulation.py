@@ -191,6 +191,8 @@ class Simulation:
         d["box/lo"] = self.box.lo
         for name in self.STATE_ATTRS:
             value = getattr(self, name)
+            if isinstance(value, np.generic):
+                value = value.item()  # numpy scalars are stored as Python scalars
             if value is not None:
                 d[name] = value
         return d
@@ -518,7 +520,7 @@ class Simulation:
         self._kmax = 40
         self._smax = np.int64(1) << np.int64(self._kmax)
         self._tick = self.root_step() / float(self._smax)
-        self._t_now = np.int64(0)
+        self._t_now = 0
         A = self.aux
         A["t0"] = np.zeros(n, dtype=np.int64)
         A["t1"] = np.zeros(n, dtype=np.int64)
@@ -656,7 +658,7 @@ class Simulation:
         t_next = np.int64(A["t1"].min())
         ts.drift(p.x, A["v_half"], (t_next - self._t_now) * self._tick)
         self.box.wrap(p.x)
-        self._t_now = t_next
+        self._t_now = int(t_next)
         self.time = float(t_next) * self._tick
         np.equal(A["t1"], t_next, out=A["is_active"])
         self.active = np.flatnonzero(A["is_active"]).astype(np.int64)
@@ -751,13 +753,11 @@ class Simulation:
     # -- diagnostics ----------------------------------------------------------------------
     def energies(self) -> dict[str, float]:
         p = self.particles
-        ek = p.kinetic_energy()
-        et = p.thermal_energy()
-        mom = p.momentum()
+        ek, et, *mom = p.totals()
         return {
-            "e_kin": ek,
-            "e_therm": et,
-            "e_total": ek + et,
+            "e_kin": float(ek),
+            "e_therm": float(et),
+            "e_total": float(ek + et),
             "px": float(mom[0]),
             "py": float(mom[1]),
             "pz": float(mom[2]),
