@@ -2,8 +2,8 @@
 
     python benchmarks/scaling.py [--sizes 16 24 32 48 64 96 128] [--threads 2]
 
-Each size runs in a fresh process (benchmarks/throughput.py's worker): the median full step of a
-3D jittered periodic box, divided by N.
+Each size runs in a fresh process (benchmarks/throughput.py's worker): the mean full step of a
+3D jittered periodic box over --steps consecutive steps (list rebuilds included), divided by N.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[16, 24, 32, 48, 64, 96, 128])
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--steps", type=int, default=6)
+    ap.add_argument("--steps", type=int, default=12)
     args = ap.parse_args()
     here = os.path.dirname(os.path.abspath(__file__))
     rows = []
