@@ -404,8 +404,12 @@ class Simulation:
         if self._pack is None or self._pack.shape[0] != p.n:
             self._pack = np.empty((p.n, frc.NPACK))
             rows = None
+        if rows is None:
+            # every row: the active set when it holds every particle (no index array to make)
+            full = self.active is not None and len(self.active) == p.n
+            rows = self.active if full else np.arange(p.n, dtype=np.int64)
         frc.pack(
-            np.arange(p.n, dtype=np.int64) if rows is None else rows,
+            rows,
             p.x,
             p.v,
             p.m,
