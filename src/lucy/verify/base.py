@@ -104,7 +104,8 @@ class Result:
 class Problem:
     key: str
     title: str
-    run: Callable[[str, Path, list[str]], Result]  # (level, outdir, scheme overrides)
+    # (level, outdir, scheme overrides) -> Result; the battery turns a crash into a failed one
+    run: Callable[[str, Path, list[str]], Result]
     compare: Callable[[Path, list[str]], dict[str, float]] | None = None  # scheme comparison
 
 

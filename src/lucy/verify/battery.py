@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import time
+from functools import partial
 from pathlib import Path
 
 from . import gresho, kh, noh, riemann, sedov, soundwave
-from .base import SCHEME_TEXT, SCHEMES, Problem, Result, fmt
+from .base import SCHEME_TEXT, SCHEMES, Problem, Result, fmt, guarded
 from .report import write_report
 
 PROBLEMS: dict[str, Problem] = {
@@ -31,7 +32,8 @@ def run_battery(
     for key in keys:
         prob = PROBLEMS[key]
         log(f"lucy verify: {prob.title} ...")
-        res = prob.run(level, outdir, list(SCHEMES[scheme]))
+        overrides = list(SCHEMES[scheme])
+        res = guarded(prob.key, prob.title, partial(prob.run, level, outdir, overrides))
         status = "pass" if res.passed else ("CRASHED" if res.error else "FAIL")
         log(f"lucy verify: {prob.title}: {status} ({res.wall_s:.0f} s) {res.error or res.summary}")
         results.append(res)

@@ -16,7 +16,7 @@ import numpy as np
 from ..analytic import gresho_vphi
 from ..plotting import _atomic_savefig, plt
 from ..setups import gresho as gresho_setup
-from .base import Check, Problem, Result, fmt, guarded, order_of, remove_snapshots, run_sim
+from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 KERNEL = ["hydro.kernel=quintic", "hydro.hfact=1.2"]
@@ -109,10 +109,6 @@ def _gresho(level: str, outdir: Path, scheme: list[str]) -> Result:
     return res
 
 
-def run_gresho(level, outdir, scheme):
-    return guarded("gresho", "Gresho-Chan vortex, 2D", lambda: _gresho(level, outdir, scheme))
-
-
 def compare_gresho(outdir: Path, scheme: list[str]) -> dict[str, float]:
     """Scheme comparison: Gresho at 64^2 (quintic kernel)."""
     sim, wall = run_sim(_cfg(64), KERNEL + scheme, outdir / "cmp_gresho")
@@ -123,4 +119,4 @@ def compare_gresho(outdir: Path, scheme: list[str]) -> dict[str, float]:
     }
 
 
-PROBLEMS = [Problem("gresho", "Gresho-Chan vortex, 2D", run_gresho, compare_gresho)]
+PROBLEMS = [Problem("gresho", "Gresho-Chan vortex, 2D", _gresho, compare_gresho)]

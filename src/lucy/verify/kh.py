@@ -17,7 +17,7 @@ import numpy as np
 from ..io import load_snapshot
 from ..plotting import _atomic_savefig, plt
 from ..setups import kh as kh_setup
-from .base import Check, Problem, Result, fmt, guarded, remove_snapshots, run_sim
+from .base import Check, Problem, Result, fmt, remove_snapshots, run_sim
 from .kh_reference import DATA, load_reference
 
 GAMMA = 5.0 / 3.0
@@ -193,12 +193,6 @@ def _kh(level: str, outdir: Path, scheme: list[str]) -> Result:
     return res
 
 
-def run_kh(level, outdir, scheme):
-    return guarded(
-        "kh", "Kelvin-Helmholtz (McNally et al. 2012), 2D", lambda: _kh(level, outdir, scheme)
-    )
-
-
 def compare_kh(outdir: Path, scheme: list[str]) -> dict[str, float]:
     """Scheme comparison: KH at 64^2 to t = 1.5 (quintic kernel)."""
     ref = load_reference()
@@ -209,4 +203,4 @@ def compare_kh(outdir: Path, scheme: list[str]) -> dict[str, float]:
     }
 
 
-PROBLEMS = [Problem("kh", "Kelvin-Helmholtz (McNally et al. 2012), 2D", run_kh, compare_kh)]
+PROBLEMS = [Problem("kh", "Kelvin-Helmholtz (McNally et al. 2012), 2D", _kh, compare_kh)]

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 from ..setups import noh as noh_setup
-from .base import Check, Problem, Result, fmt, guarded, order_of, remove_snapshots, run_sim
+from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 T_END = 0.6  # shock radius 0.2; the region r < 0.3 came from r < 0.9 < radius 1.1
@@ -121,15 +122,7 @@ def _noh(level: str, outdir: Path, scheme: list[str], dim: int) -> Result:
     return res
 
 
-def run_noh2d(level, outdir, scheme):
-    return guarded("noh2d", "Noh implosion, 2D", lambda: _noh(level, outdir, scheme, 2))
-
-
-def run_noh3d(level, outdir, scheme):
-    return guarded("noh3d", "Noh implosion, 3D", lambda: _noh(level, outdir, scheme, 3))
-
-
 PROBLEMS = [
-    Problem("noh2d", "Noh implosion, 2D", run_noh2d),
-    Problem("noh3d", "Noh implosion, 3D", run_noh3d),
+    Problem("noh2d", "Noh implosion, 2D", partial(_noh, dim=2)),
+    Problem("noh3d", "Noh implosion, 3D", partial(_noh, dim=3)),
 ]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,7 @@ import numpy as np
 from ..analytic import exact_riemann
 from ..plotting import _atomic_savefig, plt
 from ..setups import sod
-from .base import Check, Problem, Result, fmt, guarded, order_of, remove_snapshots, run_sim
+from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 1.4
 
@@ -167,14 +168,6 @@ def _sod(level: str, outdir: Path, scheme: list[str], dim: int) -> Result:
     return res
 
 
-def run_sod1d(level, outdir, scheme):
-    return guarded("sod1d", "Sod shock tube, 1D", lambda: _sod(level, outdir, scheme, 1))
-
-
-def run_sod3d(level, outdir, scheme):
-    return guarded("sod3d", "Sod shock tube, 3D", lambda: _sod(level, outdir, scheme, 3))
-
-
 def _toro(level: str, outdir: Path, scheme: list[str]) -> Result:
     ns = TORO_N[level]
     res = Result(
@@ -256,10 +249,6 @@ def _toro(level: str, outdir: Path, scheme: list[str]) -> Result:
     return res
 
 
-def run_toro(level, outdir, scheme):
-    return guarded("toro", "Toro (2009) tests 2-5, 1D", lambda: _toro(level, outdir, scheme))
-
-
 def compare_sod(outdir: Path, scheme: list[str]) -> dict[str, float]:
     """Scheme comparison: 1D Sod at N = 450."""
     state = (1.0, 0.0, 1.0, 0.125, 0.0, 0.1)
@@ -272,7 +261,7 @@ def compare_sod(outdir: Path, scheme: list[str]) -> dict[str, float]:
 
 
 PROBLEMS = [
-    Problem("sod1d", "Sod shock tube, 1D", run_sod1d, compare_sod),
-    Problem("sod3d", "Sod shock tube, 3D", run_sod3d),
-    Problem("toro", "Toro (2009) tests 2-5, 1D", run_toro),
+    Problem("sod1d", "Sod shock tube, 1D", partial(_sod, dim=1), compare_sod),
+    Problem("sod3d", "Sod shock tube, 3D", partial(_sod, dim=3)),
+    Problem("toro", "Toro (2009) tests 2-5, 1D", _toro),
 ]

@@ -23,7 +23,7 @@ Shock-radius estimators (the SPH shock is smeared over ~2h, so "the" radius need
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +32,7 @@ from ..analytic import sedov_profile, sedov_radius
 from ..kernels import get_kernel
 from ..plotting import _atomic_savefig, plt
 from ..setups import sedov as sedov_setup
-from .base import Check, Problem, Result, fmt, guarded, order_of, remove_snapshots, run_sim
+from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 T_END = 0.05
@@ -266,14 +266,6 @@ def _sedov(level: str, outdir: Path, scheme: list[str], dim: int) -> Result:
     return res
 
 
-def run_sedov2d(level, outdir, scheme):
-    return guarded("sedov2d", "Sedov-Taylor blast, 2D", lambda: _sedov(level, outdir, scheme, 2))
-
-
-def run_sedov3d(level, outdir, scheme):
-    return guarded("sedov3d", "Sedov-Taylor blast, 3D", lambda: _sedov(level, outdir, scheme, 3))
-
-
 def compare_sedov(outdir: Path, scheme: list[str]) -> dict[str, float]:
     """Scheme comparison: 2D Sedov at N = 128^2."""
     sim, wall = run_sim(_cfg(2, 128), scheme, outdir / "cmp_sedov")
@@ -288,6 +280,6 @@ def compare_sedov(outdir: Path, scheme: list[str]) -> dict[str, float]:
 
 
 PROBLEMS = [
-    Problem("sedov2d", "Sedov-Taylor blast, 2D", run_sedov2d, compare_sedov),
-    Problem("sedov3d", "Sedov-Taylor blast, 3D", run_sedov3d),
+    Problem("sedov2d", "Sedov-Taylor blast, 2D", partial(_sedov, dim=2), compare_sedov),
+    Problem("sedov3d", "Sedov-Taylor blast, 3D", partial(_sedov, dim=3)),
 ]

@@ -12,13 +12,14 @@ of the anisotropically compressed lattice sets a floor of L1 ~ 0.06 that does no
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from ..plotting import _atomic_savefig, plt
 from ..setups import soundwave as sw
-from .base import Check, Problem, Result, fmt, guarded, order_of, remove_snapshots, run_sim
+from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 SIZES = {
@@ -102,15 +103,7 @@ def _wave(level: str, outdir: Path, scheme: list[str], dim: int) -> Result:
     return res
 
 
-def run_wave1d(level, outdir, scheme):
-    return guarded("soundwave1d", "Linear sound wave, 1D", lambda: _wave(level, outdir, scheme, 1))
-
-
-def run_wave3d(level, outdir, scheme):
-    return guarded("soundwave3d", "Linear sound wave, 3D", lambda: _wave(level, outdir, scheme, 3))
-
-
 PROBLEMS = [
-    Problem("soundwave1d", "Linear sound wave, 1D", run_wave1d),
-    Problem("soundwave3d", "Linear sound wave, 3D", run_wave3d),
+    Problem("soundwave1d", "Linear sound wave, 1D", partial(_wave, dim=1)),
+    Problem("soundwave3d", "Linear sound wave, 3D", partial(_wave, dim=3)),
 ]
