@@ -46,6 +46,22 @@ class Physics:
     skin: float
 
     @property
+    def force_params(self) -> tuple:
+        """The trailing scalar arguments of ``forces.forces`` and ``forces.forces_block``."""
+        return (
+            self.kid,
+            self.dim,
+            self.sigma,
+            self.support,
+            self.gradh,
+            self.energy_form,
+            self.visc_form,
+            self.beta,
+            self.alpha_u,
+            self.evolve_u,
+        )
+
+    @property
     def evolve_u(self) -> bool:
         return self.eos_kind == eos_mod.IDEAL
 

@@ -441,16 +441,7 @@ class Simulation:
             nl.offsets,
             nl.idx,
             nl.period,
-            ph.kid,
-            ph.dim,
-            ph.sigma,
-            ph.support,
-            ph.gradh,
-            ph.energy_form,
-            ph.visc_form,
-            ph.beta,
-            ph.alpha_u,
-            ph.evolve_u,
+            *ph.force_params,
         )
         ts.signal_speed(act, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
 
@@ -614,16 +605,7 @@ class Simulation:
             nl.offsets,
             nl.idx,
             nl.period,
-            ph.kid,
-            ph.dim,
-            ph.sigma,
-            ph.support,
-            ph.gradh,
-            ph.energy_form,
-            ph.visc_form,
-            ph.beta,
-            ph.alpha_u,
-            ph.evolve_u,
+            *ph.force_params,
         )
         A["v_half"][work] += A["dv"][work]
         A["u_half"][work] += A["du_imp"][work]
