@@ -332,7 +332,7 @@ def _gather_cells(
 def _count_extra(offsets, idx, counts, nmiss):
     # extra[b] = #a whose list holds b flagged (-1 - b): b's own search missed a
     n = counts.shape[0]
-    extra = np.zeros(n, dtype=np.int64)
+    extra = np.zeros(n, dtype=np.int32)
     for a in range(n):
         if nmiss[a] == 0:
             continue
@@ -398,15 +398,15 @@ def build_lists(
     """Neighbour lists of particles sorted by ``spatial_order(x, grid)``.
 
     With ``symmetric`` the list of a holds every b with r_ab < max(R_a, R_b); otherwise only the
-    gather set r_ab < R_a. The grid's cells must be no smaller than needed: any radius works, but
-    the search is fastest with cells of about the median radius.
+    gather set r_ab < R_a. The lists keep ``radius`` (not a copy). Any grid works, but the
+    search is fastest with cells of about the median radius.
     """
     n = len(x)
     start, rank = cell_starts(x, grid)
     lin_of_rank = np.empty_like(rank)
     lin_of_rank[rank] = np.arange(len(rank))
-    counts = np.zeros(n, dtype=np.int64)
-    nmiss = np.zeros(n, dtype=np.int64)
+    counts = np.zeros(n, dtype=np.int32)
+    nmiss = np.zeros(n, dtype=np.int32)
     args = (x, radius, grid.lo, grid.width, grid.ncell, grid.period, start, rank, lin_of_rank)
     _gather_cells(*args, counts, nmiss, np.zeros(1, dtype=np.int64), np.zeros(1, INDEX), False)
     goff = np.zeros(n + 1, dtype=np.int64)
@@ -425,7 +425,7 @@ def build_lists(
         _append_extra(offsets, idx, counts, nmiss)
     _unflag(idx)
     return NeighbourList(
-        offsets=offsets, idx=idx, radius=radius.copy(), x0=x.copy(), period=grid.period.copy()
+        offsets=offsets, idx=idx, radius=radius, x0=x.copy(), period=grid.period.copy()
     )
 
 

@@ -684,37 +684,33 @@ class Simulation:
         return out
 
     def _predict_h(self, dt: float) -> None:
-        # first guess of h for the grad-h iteration: h ~ rho^(-1/d) with drho/dt = -rho div v,
-        # div v taken at mid-step from its last two values (second order), so that most
+        # first guess of h for the grad-h iteration (second order in dt), so that most
         # particles meet the tolerance at the first pass
         p = self.particles
         if self.physics.gradh:
-            last = self._last_dt
-            if last > 0.0:
-                ddivv = (p.divv - p.divv_prev) / last
-                g = dt * (p.divv + 0.5 * dt * ddivv)
-            else:
-                g = dt * p.divv
-            p.h *= np.exp(np.clip(g / self.physics.dim, -0.2, 0.2))
+            ts.predict_h(p.h, p.divv, p.divv_prev, dt, self._last_dt, self.physics.dim)
             self._last_dt = dt
 
     def _step_kdk(self, dt: float) -> None:
         # v^(1/2) = v^n + dt/2 a^n; x^(n+1) = x^n + dt v^(1/2); rates at the predicted
-        # v* = v^(1/2) + dt/2 a^n; v^(n+1) = v^(1/2) + dt/2 a^(n+1)  (same for u, rho, h)
+        # v* = v^(1/2) + dt/2 a^n; v^(n+1) = v^(1/2) + dt/2 a^(n+1)  (same for u, rho, h);
+        # updated in place (no temporaries: the peak memory is one copy of v and u)
         p = self.particles
         half = 0.5 * dt
         names = [("v", "a")] + self._scalars()
         for s, ds in names:
-            getattr(p, s)[:] += half * getattr(p, ds)
-            self.aux["half_" + s] = getattr(p, s).copy()
-        p.x += dt * self.aux["half_v"]
+            y = getattr(p, s)
+            ts.update(y, y, half, getattr(p, ds))
+            self.aux["half_" + s] = y.copy()
+        ts.update(p.x, p.x, dt, self.aux["half_v"])
         self.box.wrap(p.x)
         self._predict_h(dt)
         for s, ds in names:
-            getattr(p, s)[:] += half * getattr(p, ds)
+            y = getattr(p, s)
+            ts.update(y, y, half, getattr(p, ds))
         self.compute_derivatives(self.time + dt)
         for s, ds in names:
-            getattr(p, s)[:] = self.aux.pop("half_" + s) + half * getattr(p, ds)
+            ts.update(getattr(p, s), self.aux.pop("half_" + s), half, getattr(p, ds))
         self.time += dt
 
     def _step_rk2(self, dt: float) -> None:

@@ -184,3 +184,30 @@ def drift(x, v, dt):
         x[i, 0] += dt * v[i, 0]
         x[i, 1] += dt * v[i, 1]
         x[i, 2] += dt * v[i, 2]
+
+
+@njit(cache=True, parallel=True)
+def axpy(out, x, c, y):
+    """out = x + c y elementwise over flat (contiguous) arrays; no temporaries (out may be x)."""
+    for i in prange(out.shape[0]):
+        out[i] = x[i] + c * y[i]
+
+
+def update(out: np.ndarray, x: np.ndarray, c: float, y: np.ndarray) -> None:
+    """out = x + c y in place for arrays of one shape."""
+    if out.flags.c_contiguous and x.flags.c_contiguous and y.flags.c_contiguous:
+        axpy(out.reshape(-1), x.reshape(-1), float(c), y.reshape(-1))
+    else:
+        np.add(x, c * y, out=out)
+
+
+@njit(cache=True, parallel=True)
+def predict_h(h, divv, divv_prev, dt, last, dim):
+    """h *= exp(clip(g / d, -0.2, 0.2)), g = dt (div v + dt/2 d(div v)/dt): h ~ rho^(-1/d) with
+    drho/dt = -rho div v, div v at mid-step from its last two values (``last``: the step between
+    them; 0: first order)."""
+    for i in prange(h.shape[0]):
+        g = dt * divv[i]
+        if last > 0.0:
+            g += 0.5 * dt * dt * (divv[i] - divv_prev[i]) / last
+        h[i] *= math.exp(min(max(g / dim, -0.2), 0.2))
