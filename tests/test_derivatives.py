@@ -49,7 +49,7 @@ def _velocity_errors(n, tmp_path):
     p, box = lattice_box(3, n, lattice="cubic")
     p.v[:], div, curl = _velocity(p.x)
     sim = sim_from_particles(p, box, tmp_path)
-    sim.compute_density()
+    sim.compute_density(curl=True)
     q = sim.particles
     _, div, curl = _velocity(q.x)
     e_div = np.max(np.abs(q.divv - div)) / TWO_PI

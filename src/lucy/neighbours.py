@@ -56,6 +56,13 @@ class NeighbourList:
         return len(self.radius)
 
     @property
+    def max_length(self) -> int:
+        """The longest list (computed once)."""
+        if getattr(self, "_max_length", None) is None:
+            self._max_length = int(np.diff(self.offsets).max()) if self.n else 0
+        return self._max_length
+
+    @property
     def mean_length(self) -> float:
         return float(len(self.idx)) / max(self.n, 1)
 

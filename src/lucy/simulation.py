@@ -293,32 +293,39 @@ class Simulation:
             self.rebuild_neighbours()
 
     # -- derivatives ----------------------------------------------------------------------
-    def compute_density(self, mode: int | None = None) -> None:
+    def compute_density(
+        self, mode: int | None = None, rows: np.ndarray | None = None, curl: bool | None = None
+    ) -> None:
         """Density, h, Omega and velocity derivatives of the active particles (``mode``: one of
-        lucy.hydro.density.MODE_*, default the configured one)."""
+        lucy.hydro.density.MODE_*, default the configured one; ``rows``: every particle the
+        active ones' lists reach, default all; ``curl``: also curl v and the Cullen-Dehnen sign
+        sum, by default only when a viscosity switch needs them)."""
         ph = self.physics
         p = self.particles
         mode = ph.density_mode if mode is None else mode
+        full = (ph.balsara or ph.alpha_switch == SWITCH_CD) if curl is None else curl
+        n_builds = self.n_rebuilds
         for _ in range(12):
             self.ensure_neighbours()
             nl = self.nlist
             d, dmax = self._drifts()
             hmax = (nl.radius - d - dmax) / ph.support
-            # the sign-weighted sum (Cullen & Dehnen 2010, eq. 17) serves only their switch;
-            # without it any finite array will do (the masses: ratio = 1, no extra memory)
+            # the sign-weighted sum (Cullen & Dehnen 2010, eq. 17) serves only their switch
             sgn = np.sign(p.divv_prev) if ph.alpha_switch == SWITCH_CD else p.m
+            q = self._pack_array()
+            if rows is None or self.n_rebuilds != n_builds:
+                rows = None  # a rebuild re-sorted the particles: pack every row
+            frc.pack_kinematics(self._rows(rows), p.x, p.v, p.m, q)
             dens.density(
                 self.active,
-                p.x,
-                p.v,
-                p.m,
+                q,
+                sgn,
                 p.h,
                 p.rho,
                 p.omega,
                 p.divv,
                 p.curlv,
                 p.drho,
-                sgn,
                 p.sign_ratio,
                 self._flag,
                 nl.offsets,
@@ -333,6 +340,8 @@ class Simulation:
                 ph.h_tol,
                 ph.h_maxiter,
                 mode,
+                full,
+                nl.max_length,
             )
             need = self._flag == dens.NEED_LIST
             if not need.any():
@@ -357,14 +366,15 @@ class Simulation:
         self._kinematics(np.full(self.particles.n, elapsed))
         self._forces_global()
 
-    def _kinematics(self, elapsed: np.ndarray) -> None:
+    def _kinematics(self, elapsed: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Density and h, EOS, viscosity switches (``elapsed``: per-particle time since the
-        last update) and the Courant signal speed of the active particles."""
+        last update) and the Courant signal speed of the active particles (``rows``: as for
+        ``compute_density``)."""
         ph = self.physics
         p = self.particles
         p.divv_prev[self.active] = p.divv[self.active]
         self.aux["elapsed"] = elapsed
-        self.compute_density()  # may re-sort the particles (and aux) along the Morton curve
+        self.compute_density(rows=rows)  # may re-sort the particles (and aux) (Morton order)
         elapsed = self.aux.pop("elapsed")
         act = self.active
         if ph.continuity or ph.evolve_h:
@@ -397,19 +407,31 @@ class Simulation:
         if ph.balsara:
             balsara_factors(act, p.divv, p.curlv, p.cs, p.h, self.balsara)
 
+    def _pack_array(self) -> np.ndarray:
+        """The (N, NPACK) rows the pair loops read (one array per particle number and list
+        build); rows not packed yet hold NaN, so that a loop reading one shows in the health
+        checks."""
+        if self._pack is None or self._pack.shape[0] != self.particles.n:
+            self._pack = frc.empty_pack(self.particles.n)
+            self._pack.fill(np.nan)
+        return self._pack
+
+    def _rows(self, rows: np.ndarray | None) -> np.ndarray:
+        """``rows``, or every row: the active set when it holds every particle (no index array
+        to make)."""
+        if rows is not None:
+            return rows
+        n = self.particles.n
+        full = self.active is not None and len(self.active) == n
+        return self.active if full else np.arange(n, dtype=np.int64)
+
     def _pack_particles(self, rows: np.ndarray | None = None) -> np.ndarray:
         """The rows the pair loops read (all particles, or ``rows``)."""
         ph = self.physics
         p = self.particles
-        if self._pack is None or self._pack.shape[0] != p.n:
-            self._pack = np.empty((p.n, frc.NPACK))
-            rows = None
-        if rows is None:
-            # every row: the active set when it holds every particle (no index array to make)
-            full = self.active is not None and len(self.active) == p.n
-            rows = self.active if full else np.arange(p.n, dtype=np.int64)
+        q = self._pack_array()
         frc.pack(
-            rows,
+            self._rows(rows),
             p.x,
             p.v,
             p.m,
@@ -422,9 +444,9 @@ class Simulation:
             p.alpha,
             self.balsara,
             ph.gradh,
-            self._pack,
+            q,
         )
-        return self._pack
+        return q
 
     def _forces_global(self) -> None:
         ph = self.physics
@@ -580,6 +602,7 @@ class Simulation:
                     A["t1"],
                     t_now,
                     np.int64(lim),
+                    np.int64(lim) * np.int64(A["new_len"][active].min()),
                     nl.offsets,
                     nl.idx,
                     p.x,
@@ -656,8 +679,9 @@ class Simulation:
         touched = self._touched()
         elapsed = (t_next - A["t0"]) * self._tick
         rebuilds = self.n_rebuilds
-        self._predict_block(np.concatenate([self.active, touched]), elapsed)
-        self._kinematics(elapsed)  # may re-sort the particles, when an h outgrew its list
+        work = np.concatenate([self.active, touched])
+        self._predict_block(work, elapsed)
+        self._kinematics(elapsed, work)  # may re-sort the particles, when an h outgrew its list
         A = self.aux
         if self.n_rebuilds != rebuilds:
             touched = self._touched()

@@ -105,14 +105,30 @@ def assign_steps(
 
 @njit(cache=True, parallel=True)
 def wake_up(
-    touched, is_active, new_len, t0, t1, t_now, limit_factor, offsets, idx, x, h, support, period
+    touched,
+    is_active,
+    new_len,
+    t0,
+    t1,
+    t_now,
+    limit_factor,
+    s_low,
+    offsets,
+    idx,
+    x,
+    h,
+    support,
+    period,
 ):
     """End the step of an inactive particle early (at the next multiple of its new, shorter
     step) when an active neighbour's new step is more than ``limit_factor`` times shorter
-    (Durier & Dalla Vecchia 2012). Returns the number of particles woken."""
+    (Durier & Dalla Vecchia 2012). ``s_low``: limit_factor times the shortest new active step.
+    Returns the number of particles woken."""
     woken = np.zeros(touched.shape[0], dtype=np.int64)
     for it in prange(touched.shape[0]):
         d = touched[it]
+        if t1[d] - t0[d] <= s_low:
+            continue  # within limit_factor of the shortest active step: cannot be woken
         r2max = (support * h[d]) ** 2
         smin = np.int64(t1[d] - t0[d])
         for k in range(offsets[d], offsets[d + 1]):

@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import w_dw
+from .forces import MASS
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
@@ -32,12 +33,13 @@ OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def _sums(a, ha, x, v, m, sgn, offsets, idx, period, kid, dim):
+def _sums(a, ha, q, sgn, offsets, idx, period, kid, dim, support, full, bx, by, bz, bb):
     # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
-    #  sum sgn_b m w)
-    # Branch-free, so that it vectorises: the kernel is zero beyond its support, the particle
-    # itself contributes its w(0) and no velocity terms (dx = 0, dw(0) = 0), the periodic
-    # minimum image is dx - L rint(dx / L).
+    #  sum sgn_b m w); the curl and sign sums only when ``full``.
+    # Two passes: the separations of the whole list (periodic minimum image dx - L rint(dx/L)),
+    # kept (branch-free compaction into bx, by, bz, bb) when r < support h_a; then the kernel
+    # sums over the kept pairs only. The particle itself contributes its w(0) and no velocity
+    # terms (dx = 0, dw(0) = 0).
     hinv = 1.0 / ha
     p0 = period[0]
     p1 = period[1]
@@ -45,12 +47,29 @@ def _sums(a, ha, x, v, m, sgn, offsets, idx, period, kid, dim):
     i0 = 1.0 / p0 if p0 > 0.0 else 0.0
     i1 = 1.0 / p1 if p1 > 0.0 else 0.0
     i2 = 1.0 / p2 if p2 > 0.0 else 0.0
-    xa0 = x[a, 0]
-    xa1 = x[a, 1]
-    xa2 = x[a, 2]
-    va0 = v[a, 0]
-    va1 = v[a, 1]
-    va2 = v[a, 2]
+    xa0 = q[a, 0]
+    xa1 = q[a, 1]
+    xa2 = q[a, 2]
+    r2max = (support * ha) ** 2
+    k0 = offsets[a]
+    nk = offsets[a + 1] - k0
+    nc = 0
+    for t in range(nk):
+        b = idx[k0 + t]
+        dx = xa0 - q[b, 0]
+        dx -= p0 * np.rint(dx * i0)
+        dy = xa1 - q[b, 1]
+        dy -= p1 * np.rint(dy * i1)
+        dz = xa2 - q[b, 2]
+        dz -= p2 * np.rint(dz * i2)
+        bx[nc] = dx
+        by[nc] = dy
+        bz[nc] = dz
+        bb[nc] = b
+        nc += 1 if dx * dx + dy * dy + dz * dz < r2max else 0
+    va0 = q[a, 3]
+    va1 = q[a, 4]
+    va2 = q[a, 5]
     rs = 0.0
     drs = 0.0
     s_div = 0.0
@@ -58,48 +77,42 @@ def _sums(a, ha, x, v, m, sgn, offsets, idx, period, kid, dim):
     c1 = 0.0
     c2 = 0.0
     rsg = 0.0
-    for k in range(offsets[a], offsets[a + 1]):
-        b = idx[k]
-        dx = xa0 - x[b, 0]
-        dx -= p0 * np.rint(dx * i0)
-        dy = xa1 - x[b, 1]
-        dy -= p1 * np.rint(dy * i1)
-        dz = xa2 - x[b, 2]
-        dz -= p2 * np.rint(dz * i2)
-        r2 = dx * dx + dy * dy + dz * dz
-        r = math.sqrt(r2)
+    for t in range(nc):
+        b = bb[t]
+        dx = bx[t]
+        dy = by[t]
+        dz = bz[t]
+        r = math.sqrt(dx * dx + dy * dy + dz * dz)
         rinv = 1.0 / max(r, 1e-300)
-        q = r * hinv
-        w, dw = w_dw(kid, q, dim)
-        mb = m[b]
+        qq = r * hinv
+        w, dw = w_dw(kid, qq, dim)
+        mb = q[b, MASS]
         rs += mb * w
-        drs -= mb * (dim * w + q * dw)
-        rsg += sgn[b] * mb * w
+        drs -= mb * (dim * w + qq * dw)
         fr = mb * dw * rinv
-        u0 = va0 - v[b, 0]
-        u1 = va1 - v[b, 1]
-        u2 = va2 - v[b, 2]
-        udx = u0 * dx + u1 * dy + u2 * dz
-        s_div += fr * udx
-        c0 += fr * (u1 * dz - u2 * dy)
-        c1 += fr * (u2 * dx - u0 * dz)
-        c2 += fr * (u0 * dy - u1 * dx)
+        u0 = va0 - q[b, 3]
+        u1 = va1 - q[b, 4]
+        u2 = va2 - q[b, 5]
+        s_div += fr * (u0 * dx + u1 * dy + u2 * dz)
+        if full:
+            rsg += sgn[b] * mb * w
+            c0 += fr * (u1 * dz - u2 * dy)
+            c1 += fr * (u2 * dx - u0 * dz)
+            c2 += fr * (u0 * dy - u1 * dx)
     return rs, drs, s_div, c0, c1, c2, rsg
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def density(
-    active,
-    x,
-    v,
-    m,
+@njit(cache=True, inline="always")
+def _one(
+    a,
+    q,
+    sgn,
     h,
     rho,
     omega,
     divv,
     curlv,
     drho,
-    sgn,
     ratio,
     flag,
     offsets,
@@ -114,8 +127,111 @@ def density(
     tol,
     maxiter,
     mode,
+    full,
+    bx,
+    by,
+    bz,
+    bb,
+):
+    # density, h, Omega and the velocity derivatives of one particle a (see ``density``);
+    # bx, by, bz, bb: scratch of at least the list length of a
+    ha = h[a]
+    flag[a] = OK
+    ma = q[a, MASS]
+    if mode == MODE_GRADH:
+        hlo = 0.0
+        hhi = np.inf
+        converged = False
+        for _ in range(maxiter):
+            sums = _sums(
+                a, ha, q, sgn, offsets, idx, period, kid, dim, support, full, bx, by, bz, bb
+            )
+            hd = sigma / ha**dim
+            rs = sums[0] * hd
+            drs = sums[1] * hd / ha  # d rho_sum / dh
+            rh = ma * (hfact / ha) ** dim
+            f = rs - rh
+            # |rho_sum - rho_h| < d tol rho_h: h within tol (relative) of the root, as
+            # d rho_h / rho_h = -d dh / h (Phantom's tolh convention)
+            if abs(f) < dim * tol * rh:
+                converged = True
+                break
+            df = drs + dim * rh / ha
+            if f < 0.0:
+                hlo = ha
+            else:
+                hhi = ha
+            hnew = ha - f / df if df > 0.0 else -1.0
+            if not (hnew > hlo and hnew < hhi):
+                # Newton left the bracket: bisect, or expand while no upper bound is known
+                hnew = 0.5 * (hlo + hhi) if hhi < np.inf else 2.0 * ha
+            if hnew > hmax[a]:
+                if ha >= hmax[a]:
+                    flag[a] = NEED_LIST
+                    break
+                hnew = hmax[a]
+            ha = hnew
+        if not converged and flag[a] == OK:
+            flag[a] = NOT_CONVERGED
+        h[a] = ha
+    else:
+        sums = _sums(a, ha, q, sgn, offsets, idx, period, kid, dim, support, full, bx, by, bz, bb)
+    hd = sigma / ha**dim
+    g = hd / ha  # sigma h^-(d+1): dW/dr = g dw
+    if mode == MODE_CONTINUITY:
+        om = 1.0
+        rhoa = rho[a]
+    else:
+        rhoa = sums[0] * hd
+        if mode == MODE_GRADH:
+            # Omega = 1 + h/(d rho) sum_b m_b dW_ab/dh   (dh/drho = -h/(d rho))
+            om = 1.0 + ha / (dim * rhoa) * (sums[1] * g)
+        else:
+            om = 1.0
+        rho[a] = rhoa
+    omega[a] = om
+    drho[a] = g * sums[2]
+    inv = g / (om * rhoa)
+    divv[a] = -inv * sums[2]
+    curlv[a, 0] = inv * sums[3]
+    curlv[a, 1] = inv * sums[4]
+    curlv[a, 2] = inv * sums[5]
+    ratio[a] = sums[6] * hd / rhoa if full else 1.0
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
+def density(
+    active,
+    q,
+    sgn,
+    h,
+    rho,
+    omega,
+    divv,
+    curlv,
+    drho,
+    ratio,
+    flag,
+    offsets,
+    idx,
+    period,
+    hmax,
+    kid,
+    dim,
+    sigma,
+    support,
+    hfact,
+    tol,
+    maxiter,
+    mode,
+    full,
+    maxlen,
 ):
     """Density, Omega, div v, curl v and drho/dt of the particles in ``active``.
+
+    ``q`` holds the particles' x, v, m in the columns of ``lucy.hydro.forces.pack_kinematics``
+    (every row the lists of the active particles reach); ``maxlen`` >= the longest list.
+    With ``full`` False, curl v and ``ratio`` are not computed (set to 0 and 1).
 
     mode: MODE_GRADH iterates h_a (updated in place) until |rho_sum(h_a) - m_a (hfact/h_a)^d| <
     d tol rho (h within the relative tolerance tol of the h-rho relation), MODE_FIXED_H sums
@@ -129,65 +245,40 @@ def density(
     h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
     """
     nact = active.shape[0]
-    for ia in prange(nact):
-        a = active[ia]
-        ha = h[a]
-        flag[a] = OK
-        ma = m[a]
-        if mode == MODE_GRADH:
-            hlo = 0.0
-            hhi = np.inf
-            converged = False
-            for _ in range(maxiter):
-                sums = _sums(a, ha, x, v, m, sgn, offsets, idx, period, kid, dim)
-                hd = sigma / ha**dim
-                rs = sums[0] * hd
-                drs = sums[1] * hd / ha  # d rho_sum / dh
-                rh = ma * (hfact / ha) ** dim
-                f = rs - rh
-                # |rho_sum - rho_h| < d tol rho_h: h within tol (relative) of the root, as
-                # d rho_h / rho_h = -d dh / h (Phantom's tolh convention)
-                if abs(f) < dim * tol * rh:
-                    converged = True
-                    break
-                df = drs + dim * rh / ha
-                if f < 0.0:
-                    hlo = ha
-                else:
-                    hhi = ha
-                hnew = ha - f / df if df > 0.0 else -1.0
-                if not (hnew > hlo and hnew < hhi):
-                    # Newton left the bracket: bisect, or expand while no upper bound is known
-                    hnew = 0.5 * (hlo + hhi) if hhi < np.inf else 2.0 * ha
-                if hnew > hmax[a]:
-                    if ha >= hmax[a]:
-                        flag[a] = NEED_LIST
-                        break
-                    hnew = hmax[a]
-                ha = hnew
-            if not converged and flag[a] == OK:
-                flag[a] = NOT_CONVERGED
-            h[a] = ha
-        else:
-            sums = _sums(a, ha, x, v, m, sgn, offsets, idx, period, kid, dim)
-        hd = sigma / ha**dim
-        g = hd / ha  # sigma h^-(d+1): dW/dr = g dw
-        if mode == MODE_CONTINUITY:
-            om = 1.0
-            rhoa = rho[a]
-        else:
-            rhoa = sums[0] * hd
-            if mode == MODE_GRADH:
-                # Omega = 1 + h/(d rho) sum_b m_b dW_ab/dh   (dh/drho = -h/(d rho))
-                om = 1.0 + ha / (dim * rhoa) * (sums[1] * g)
-            else:
-                om = 1.0
-            rho[a] = rhoa
-        omega[a] = om
-        drho[a] = g * sums[2]
-        inv = g / (om * rhoa)
-        divv[a] = -inv * sums[2]
-        curlv[a, 0] = inv * sums[3]
-        curlv[a, 1] = inv * sums[4]
-        curlv[a, 2] = inv * sums[5]
-        ratio[a] = sums[6] * hd / rhoa
+    chunk = 64
+    for ic in prange((nact + chunk - 1) // chunk):
+        bx = np.empty(maxlen)
+        by = np.empty(maxlen)
+        bz = np.empty(maxlen)
+        bb = np.empty(maxlen, dtype=np.int64)
+        for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
+            _one(
+                active[ia],
+                q,
+                sgn,
+                h,
+                rho,
+                omega,
+                divv,
+                curlv,
+                drho,
+                ratio,
+                flag,
+                offsets,
+                idx,
+                period,
+                hmax,
+                kid,
+                dim,
+                sigma,
+                support,
+                hfact,
+                tol,
+                maxiter,
+                mode,
+                full,
+                bx,
+                by,
+                bz,
+                bb,
+            )

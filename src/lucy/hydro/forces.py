@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from ..kernels import w_dw
@@ -41,10 +42,33 @@ ENERGY_BENZ, ENERGY_SYMMETRIC = 0, 1
 VISC_MG83, VISC_M97 = 0, 1
 
 
-# columns of the packed per-particle array read by the pair loop (two cache lines a particle)
-X0, V0, H, HINV, RHO, IOR2, PRES, CS = 0, 3, 6, 7, 8, 9, 10, 11
-ALPHA, BAL, MASS, UINT = 12, 13, 14, 15
+# columns of the packed per-particle array read by the pair loops (two cache lines a particle,
+# 64-byte aligned): the first line holds what the density pass reads (x, v, m)
+X0, V0, MASS, H, HINV, RHO, IOR2, PRES = 0, 3, 6, 7, 8, 9, 10, 11
+CS, ALPHA, BAL, UINT = 12, 13, 14, 15
 NPACK = 16
+
+
+def empty_pack(n: int) -> np.ndarray:
+    """An uninitialised (n, NPACK) array whose rows start on 64-byte boundaries."""
+    buf = np.empty(n * NPACK + 8)
+    skip = (-buf.ctypes.data % 64) // 8
+    return buf[skip : skip + n * NPACK].reshape(n, NPACK)
+
+
+@njit(cache=True, parallel=True)
+def pack_kinematics(rows, x, v, m, out):
+    """The first cache line of the rows ``rows`` of ``out``: x, v, m (what the density reads)."""
+    for ir in prange(rows.shape[0]):
+        a = rows[ir]
+        out[a, 0] = x[a, 0]
+        out[a, 1] = x[a, 1]
+        out[a, 2] = x[a, 2]
+        out[a, 3] = v[a, 0]
+        out[a, 4] = v[a, 1]
+        out[a, 5] = v[a, 2]
+        out[a, MASS] = m[a]
+
 
 # fast-math without nnan/ninf: NaNs must survive to the health checks
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
@@ -63,7 +87,7 @@ def _ipow(x, n):
 def pack(rows, x, v, m, u, h, rho, P, cs, omega, alpha, balsara, gradh, out):
     """Gather everything the pair loop needs of the particles ``rows`` into their rows of ``out``
     (N, NPACK):
-    x, v, h, 1/h, rho, 1/(Omega rho^2), P, c_s, alpha, Balsara factor, m, u."""
+    x, v, m, h, 1/h, rho, 1/(Omega rho^2), P, c_s, alpha, Balsara factor, u."""
     for ir in prange(rows.shape[0]):
         a = rows[ir]
         out[a, 0] = x[a, 0]
@@ -117,6 +141,8 @@ def signal_maxima(active, q, maxmu, vsmax, offsets, idx, period, support, beta):
             dy = min_image(q[a, 1] - q[b, 1], period[1])
             dz = min_image(q[a, 2] - q[b, 2], period[2])
             r2 = dx * dx + dy * dy + dz * dz
+            if r2 >= ra2 and r2 >= (support * q[b, H]) ** 2:
+                continue  # outside both kernels
             vr = (
                 (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
             ) / math.sqrt(r2)
