@@ -590,6 +590,7 @@ class Simulation:
             ph.support,
             nl.period,
             A["new_len"],
+            ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick),
         )
         A["t1"][active] = t_now + A["new_len"][active]
         if lim > 0.0 and len(touched):

@@ -77,14 +77,17 @@ def assign_steps(
     support,
     period,
     new_len,
+    dt_floor,
 ):
     """New step length (ticks) of every active particle: its criterion, limited to
     ``limit_factor`` times the step of each neighbour within its kernel (their candidates for
-    active ones, their current steps otherwise), as an aligned power of two."""
+    active ones, their current steps otherwise), as an aligned power of two. ``dt_floor``: a
+    lower bound of every particle's step or candidate (``shortest_step``)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
         lim = dt_cand[a]
-        if limit_factor > 0:
+        # no neighbour's step is below dt_floor: within limit_factor of it, nothing limits a
+        if limit_factor > 0 and lim > limit_factor * dt_floor:
             r2max = (support * h[a]) ** 2
             for k in range(offsets[a], offsets[a + 1]):
                 b = idx[k]
@@ -101,6 +104,16 @@ def assign_steps(
         if limit_ticks >= 9.0e18:
             limit_ticks = 9.0e18
         new_len[a] = _aligned_step(t_now, np.int64(max(limit_ticks, 1.0)), smax)
+
+
+@njit(cache=True, parallel=True)
+def shortest_step(is_active, dt_cand, t0, t1, tick):
+    """min over particles of the candidate step (active ones) or the current step (others)."""
+    n = is_active.shape[0]
+    out = np.empty(n)
+    for a in prange(n):
+        out[a] = dt_cand[a] if is_active[a] else (t1[a] - t0[a]) * tick
+    return out.min() if n else np.inf
 
 
 @njit(cache=True, parallel=True)
