@@ -5,7 +5,8 @@
 For each N = n^3 (each in a fresh process, so the peak memory is its own) it prints:
   * step: the mean wall and CPU time of a full step (kick-drift-kick: neighbour lists when
     due, density with the h iteration, EOS, forces, timestep) over --steps consecutive steps,
-    rebuilds included, and particle-updates/s; "between rebuilds" is the median step;
+    rebuilds included (the median of --windows such windows), and particle-updates/s;
+    "between rebuilds" is the median step;
   * step+nb: the same with the neighbour lists rebuilt (Morton sort + search) every step;
   * density: one density pass alone (h already converged), pair interactions/s counting the
     pairs with r < 2h (the mean neighbour number includes the particle itself);
@@ -65,7 +66,7 @@ def _timed(fn, repeat: int) -> tuple[float, float]:
     return float(np.median(walls)), float(np.median(cpus))
 
 
-def worker(n: int, threads: int, steps: int) -> dict:
+def worker(n: int, threads: int, steps: int, windows: int = 3) -> dict:
     import numba
 
     from lucy.neighbours import pairs_within_support
@@ -92,13 +93,19 @@ def worker(n: int, threads: int, steps: int) -> dict:
         sim.step(sim.timestep())
 
     rebuilds0, steps0 = sim.n_rebuilds, sim.step_count
-    w0, c0 = time.perf_counter(), time.process_time()
-    w_med, _ = _timed(step, steps)
-    w_step = (time.perf_counter() - w0) / steps
-    c_step = (time.process_time() - c0) / steps
+    # the mean step over a window of consecutive steps (rebuilds included); the median over
+    # ``windows`` windows (this machine is shared: single windows vary by 10-40%)
+    means, cmeans, meds = [], [], []
+    for _ in range(windows):
+        w0, c0 = time.perf_counter(), time.process_time()
+        w_med, _ = _timed(step, steps)
+        means.append((time.perf_counter() - w0) / steps)
+        cmeans.append((time.process_time() - c0) / steps)
+        meds.append(w_med)
+    w_step, c_step, w_med = (float(np.median(v)) for v in (means, cmeans, meds))
     natural = (sim.n_rebuilds - rebuilds0) / max(sim.step_count - steps0, 1)
     w_nb, c_nb = _timed(step_nb, max(3, steps // 2))
-    w_den, c_den = _timed(sim.compute_density, steps)
+    w_den, c_den = _timed(sim.compute_density, 3 * steps)
     nl = sim.nlist
     pairs = pairs_within_support(p.x, p.h, nl.offsets, nl.idx, nl.period, sim.physics.support)
     peak = _rss_bytes()
@@ -108,6 +115,7 @@ def worker(n: int, threads: int, steps: int) -> dict:
         "threads": threads,
         "load_s": load,
         "step_wall": w_step,
+        "step_window_means": means,
         "step_cpu": c_step,
         "step_median": w_med,
         "rebuilds_per_step": natural,
@@ -144,11 +152,12 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[32, 64, 128])
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=12)
+    ap.add_argument("--windows", type=int, default=3, help="windows of --steps steps (median)")
     ap.add_argument("--worker", type=int, nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--no-cold", action="store_true", help="skip the cold-compile measurement")
     args = ap.parse_args()
     if args.worker:
-        print(json.dumps(worker(args.worker[0], args.worker[1], args.steps)))
+        print(json.dumps(worker(args.worker[0], args.worker[1], args.steps, args.windows)))
         return
     import numba
 
@@ -175,6 +184,8 @@ def main() -> None:
                     str(threads),
                     "--steps",
                     str(args.steps),
+                    "--windows",
+                    str(args.windows),
                 ],
                 capture_output=True,
                 text=True,

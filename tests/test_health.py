@@ -170,3 +170,30 @@ def test_disk_full_mid_run(tmp_path, capsys, monkeypatch, cfg):
     code = main(["run", str(cfg), "--out", str(out), "--quiet", "--resume"])
     assert code == 0
     assert (out / "snapshot_0004.hdf5").is_file()
+
+
+def test_no_false_alarm_from_the_flags_of_inactive_particles(tmp_path):
+    """With block steps the density flags only the active particles: a stale NEED_LIST left on
+    an inactive one (a list rebuild re-sorts the particles, not the flags) must not send the
+    density into rebuild after rebuild until it gives up (found on Sedov 64^3 at t = 0.0039)."""
+    from lucy.hydro import density as dens
+
+    sim = Simulation.from_config(
+        "sedov",
+        overrides=[
+            "initial_conditions.n=12",
+            "time.stepping=individual",
+            "time.t_end=0.01",
+            "output.dt=0.01",
+        ],
+        outdir=tmp_path,
+    )
+    sim.initialise()
+    sim.step(sim.timestep())
+    inactive = np.flatnonzero(~sim.aux["is_active"])
+    assert 0 < len(inactive) < sim.particles.n
+    rebuilds = sim.n_rebuilds
+    sim._flag[inactive[0]] = dens.NEED_LIST
+    sim.compute_density()
+    assert sim.n_rebuilds == rebuilds  # no list was outgrown: nothing to rebuild
+    assert np.all(sim._flag[sim.active] == dens.OK)

@@ -316,6 +316,9 @@ class Simulation:
             if rows is None or self.n_rebuilds != n_builds:
                 rows = None  # a rebuild re-sorted the particles: pack every row
             frc.pack_kinematics(self._rows(rows), p.x, p.v, p.m, q)
+            # the density sets the flags of the active particles only; the others must not keep
+            # a stale flag (a rebuild re-sorts the particles, and the flags with them)
+            self._flag.fill(dens.OK)
             dens.density(
                 self.active,
                 q,
