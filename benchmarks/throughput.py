@@ -107,7 +107,7 @@ def worker(n: int, threads: int, steps: int, windows: int = 3) -> dict:
     w_nb, c_nb = _timed(step_nb, max(3, steps // 2))
     w_den, c_den = _timed(sim.compute_density, 3 * steps)
     nl = sim.nlist
-    pairs = pairs_within_support(p.x, p.h, nl.offsets, nl.idx, nl.period, sim.physics.support)
+    pairs = pairs_within_support(p.x, p.h, nl.span, nl.idx, nl.period, sim.physics.support)
     peak = _rss_bytes()
     return {
         "n": n,

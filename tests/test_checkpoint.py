@@ -186,7 +186,7 @@ def test_state_dict_round_trip_is_complete(tmp_path):
     sim = Simulation.from_config(str(cfg), outdir=tmp_path / "a", overrides=["time.max_steps=7"])
     sim.run(quiet=True)
     state = sim.state_dict()
-    for key in ("particles/x", "particles/ids", "nlist/idx", "nlist/offsets", "time",
+    for key in ("particles/x", "particles/ids", "nlist/idx", "nlist/span", "time",
                 "step_count", "next_output", "_t_eval", "n_rebuilds", "balsara"):  # fmt: skip
         assert key in state, key
     path = write_checkpoint(tmp_path / "c.h5", state, sim.config.to_dict())

@@ -21,11 +21,15 @@ def _check(x, radius, box, cell_factor=1.0):
     for a in range(len(x)):
         got = np.sort(nl.neighbours_of(a))
         assert np.array_equal(got, ref[a]), a
-    # gather-only lists
-    nl_g = nb.build_lists(x, radius, grid, symmetric=False)
-    ref_g = nb.brute_force_pairs(x, radius, grid.period, symmetric=False)
+    # lazy lists, made in two batches (a random half first), equal the full build's
+    rng = np.random.default_rng(len(x))
+    nl_l = nb.lazy_lists(x, radius, grid, capacity=10)
+    half = rng.permutation(len(x))[: len(x) // 2]
+    assert nb.ensure_built(nl_l, half) >= len(half)  # with their cells' particles
+    nb.ensure_built(nl_l, np.arange(len(x)))
+    assert nb.ensure_built(nl_l, np.arange(len(x))) == 0  # nothing left to make
     for a in range(len(x)):
-        assert np.array_equal(np.sort(nl_g.neighbours_of(a)), ref_g[a])
+        assert np.array_equal(np.sort(nl_l.neighbours_of(a)), ref[a]), a
     return nl
 
 

@@ -6,10 +6,12 @@ density sum, which loops over b with r_ab < support h_a) and the scatter set (b 
 reaches a), so that symmetric pair forces see every pair from both sides.
 
 A list stays valid while support h_a + |dx_a| + max_b |dx_b| <= R_a for all a (dx: drift since the
-build),
-so it is reused over several steps and by every pass of a step (density iteration, forces).
-Cells are visited in Morton (Z-curve) order and the particles are sorted into that order at each
-build, so that a pair loop walks memory nearly in order.
+build), so it is reused over several steps and by every pass of a step (density iteration,
+forces). Cells are visited in Morton (Z-curve) order and the particles are sorted into that order
+at each build, so that a pair loop walks memory nearly in order. The lists are "as of the build"
+(positions x0 and radii R then): a build may make them all at once or, lazily, each when first
+needed (block timesteps, where an event reads only the lists of its active particles and their
+neighbours) -- the same lists, so one validity test serves both.
 
 Everything here is O(N) per build except a sort of the (few) cell keys.
 """
@@ -43,13 +45,28 @@ class Grid:
 
 @dataclass
 class NeighbourList:
-    """Compressed neighbour lists: the neighbours of a are idx[offsets[a]:offsets[a+1]]."""
+    """Neighbour lists "as of the build": the list of a is idx[span[a, 0]:span[a, 1]] and holds
+    every b with |x0_a - x0_b| < max(R_a, R_b), x0 and R the positions and search radii at the
+    build. A full build makes every list at once; a lazy one (``lazy_lists``) only sorts the
+    particles and keeps the grid of x0, and ``ensure_built`` makes the lists of the particles
+    that need them, when they do, appending to ``idx``: the same lists as a full build's (up to
+    order), so one validity test serves both."""
 
-    offsets: np.ndarray  # (N+1,) int64
-    idx: np.ndarray  # (npairs,) int32
+    span: np.ndarray  # (N, 2) int64 [start, end) in idx
+    idx: np.ndarray  # (capacity,) int32; entries [0, used[0]) hold lists
     radius: np.ndarray  # (N,) search radius R_a at build
     x0: np.ndarray  # (N, 3) positions at build
     period: np.ndarray  # (3,) periodic lengths (0 = open axis)
+    built: np.ndarray  # (N,) bool: the list of a is made
+    used: np.ndarray  # (1,) int64
+    # lazy builds: the grid of x0 (empty arrays after a full build)
+    grid_lo: np.ndarray  # (3,)
+    grid_width: np.ndarray  # (3,)
+    grid_ncell: np.ndarray  # (3,) int64
+    cell_start: np.ndarray  # (ncells + 1,) particles of each cell, by Morton rank
+    cell_rank: np.ndarray  # (ncells,) Morton rank of each linear cell id
+    cell_reach: np.ndarray  # (ncells,) largest R of any cell reaching into the cell
+    cell_rmax: np.ndarray  # (ncells,) largest R in the cell
 
     @property
     def n(self) -> int:
@@ -57,17 +74,20 @@ class NeighbourList:
 
     @property
     def max_length(self) -> int:
-        """The longest list (computed once)."""
-        if getattr(self, "_max_length", None) is None:
-            self._max_length = int(np.diff(self.offsets).max()) if self.n else 0
+        """The longest list made so far (cached while no list is added)."""
+        key = int(self.used[0])
+        if getattr(self, "_max_key", None) != key:
+            self._max_key = key
+            self._max_length = int((self.span[:, 1] - self.span[:, 0]).max()) if self.n else 0
         return self._max_length
 
     @property
     def mean_length(self) -> float:
-        return float(len(self.idx)) / max(self.n, 1)
+        nb = int(np.count_nonzero(self.built))
+        return float(self.used[0]) / max(nb, 1)
 
     def neighbours_of(self, a: int) -> np.ndarray:
-        return self.idx[self.offsets[a] : self.offsets[a + 1]]
+        return self.idx[self.span[a, 0] : self.span[a, 1]]
 
 
 def make_grid(x: np.ndarray, box: Box, cell_size: float, max_cells: int | None = None) -> Grid:
@@ -198,34 +218,193 @@ def min_image(dx, period):
     return dx
 
 
+def cell_starts(x: np.ndarray, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
+    """(start of each cell's particles in Morton rank order, cell rank) for particles that are
+    already sorted by ``spatial_order``; raises AssertionError if they are not."""
+    cid = _cell_ids(x, grid.lo, grid.width, grid.ncell)
+    rank = _morton_rank(grid.ncell)
+    key = rank[cid]
+    order, start = _counting_sort(key, grid.total)
+    assert np.all(order == np.arange(len(x))), "particles not in spatial order"
+    return start, rank
+
+
+def build_lists(x: np.ndarray, radius: np.ndarray, grid: Grid) -> NeighbourList:
+    """Every neighbour list of particles sorted by ``spatial_order(x, grid)``: the list of a
+    holds every b with r_ab < max(R_a, R_b). The lists keep ``radius`` (not a copy). Any grid
+    works, but the search is fastest with cells of about the median radius."""
+    nl = lazy_lists(x, radius, grid)
+    ensure_built(nl, np.arange(len(x), dtype=np.int64))
+    return nl
+
+
+def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0) -> NeighbourList:
+    """Lists of particles sorted by ``spatial_order(x, grid)``, none made yet: each is made by
+    ``ensure_built`` when first needed, from the positions and radii given here."""
+    n = len(x)
+    start, rank = cell_starts(x, grid)
+    rmax = _cell_rmax(radius, start, rank)
+    return NeighbourList(
+        span=np.zeros((n, 2), dtype=np.int64),
+        idx=np.empty(max(int(capacity), 64), dtype=INDEX),
+        radius=radius,
+        x0=x.copy(),
+        period=grid.period.copy(),
+        built=np.zeros(n, dtype=np.bool_),
+        used=np.zeros(1, dtype=np.int64),
+        grid_lo=grid.lo.copy(),
+        grid_width=grid.width.copy(),
+        grid_ncell=grid.ncell.copy(),
+        cell_start=start,
+        cell_rank=rank,
+        cell_reach=_cell_reach(rmax, grid.width, grid.ncell, grid.period),
+        cell_rmax=rmax,
+    )
+
+
+def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
+    """Make the lists of the particles ``parts`` not made yet (as of the build), with those of
+    every particle sharing their cells; returns how many lists were made."""
+    need = parts[~nl.built[parts]]
+    if len(need) == 0:
+        return 0
+    ncells = len(nl.cell_start) - 1
+    if len(need) == nl.n:  # every list (the particles are in cell order)
+        cells = np.arange(ncells, dtype=np.int64)
+        members = np.arange(nl.n, dtype=np.int64)
+    else:
+        built_cell = np.zeros(ncells, dtype=np.bool_)
+        cells = _cells_to_make(
+            need, nl.x0, nl.grid_lo, nl.grid_width, nl.grid_ncell, nl.cell_rank, built_cell
+        )
+        members = _members(cells, nl.cell_start)
+    lin_of_rank = np.empty_like(nl.cell_rank)
+    lin_of_rank[nl.cell_rank] = np.arange(len(nl.cell_rank))
+    args = (
+        cells,
+        nl.x0,
+        nl.radius,
+        nl.grid_lo,
+        nl.grid_width,
+        nl.grid_ncell,
+        nl.period,
+        nl.cell_start,
+        lin_of_rank,
+        nl.cell_rank,
+        nl.cell_reach,
+        nl.cell_rmax,
+    )
+    counts = np.zeros(nl.n, dtype=np.int64)
+    _lazy_cells(*args, counts, nl.span, np.zeros(1, INDEX), False)
+    start = int(nl.used[0])
+    if len(members) == nl.n:
+        np.cumsum(counts, out=nl.span[:, 1])
+        nl.span[:, 1] += start
+        np.subtract(nl.span[:, 1], counts, out=nl.span[:, 0])
+        total = int(nl.span[-1, 1]) if nl.n else start
+    else:
+        c = counts[members]
+        ends = start + np.cumsum(c)
+        total = int(ends[-1]) if len(ends) else start
+        nl.span[members, 1] = ends
+        nl.span[members, 0] = ends - c
+    del counts
+    if total > len(nl.idx):
+        # exactly what is needed when every list is made at once, else room to grow
+        size = total if len(members) == nl.n else max(total, int(1.5 * len(nl.idx)))
+        grown = np.empty(size, dtype=INDEX)
+        grown[:start] = nl.idx[:start]
+        nl.idx = grown
+    _lazy_cells(*args, np.zeros(1, dtype=np.int64), nl.span, nl.idx, True)
+    nl.built[members] = True
+    nl.used[0] = total
+    return len(members)
+
+
+@njit(cache=True, parallel=True)
+def _cell_rmax(radius, cell_start, rank):
+    # the largest radius in each cell (linear cell id; 0 if empty)
+    total = rank.shape[0]
+    rmax = np.zeros(total)
+    for c in prange(total):
+        rk = rank[c]
+        for b in range(cell_start[rk], cell_start[rk + 1]):
+            rmax[c] = max(rmax[c], radius[b])
+    return rmax
+
+
+@njit(cache=True)
+def _cell_reach(rmax, width, ncell, period):
+    # reach[c] >= R_b of every particle b whose search sphere can touch cell c (each cell's
+    # largest radius spread over the cells within that radius, a cube of them; 0 if none)
+    n0 = ncell[0]
+    n1 = ncell[1]
+    n2 = ncell[2]
+    total = n0 * n1 * n2
+    reach = np.zeros(total)
+    for c in range(total):
+        r = rmax[c]
+        if r == 0.0:
+            continue
+        c0 = c % n0
+        c1 = (c // n0) % n1
+        c2 = c // (n0 * n1)
+        q0 = min(int(math.ceil(r / width[0])), n0) if n0 > 1 else 0
+        q1 = min(int(math.ceil(r / width[1])), n1) if n1 > 1 else 0
+        q2 = min(int(math.ceil(r / width[2])), n2) if n2 > 1 else 0
+        for o2 in range(-q2, q2 + 1):
+            j2 = c2 + o2
+            if period[2] > 0.0:
+                j2 %= n2
+            elif j2 < 0 or j2 >= n2:
+                continue
+            for o1 in range(-q1, q1 + 1):
+                j1 = c1 + o1
+                if period[1] > 0.0:
+                    j1 %= n1
+                elif j1 < 0 or j1 >= n1:
+                    continue
+                for o0 in range(-q0, q0 + 1):
+                    j0 = c0 + o0
+                    if period[0] > 0.0:
+                        j0 %= n0
+                    elif j0 < 0 or j0 >= n0:
+                        continue
+                    t = j0 + n0 * (j1 + n1 * j2)
+                    reach[t] = max(reach[t], r)
+    return reach
+
+
 @njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
-def _gather_cells(
-    x,
+def _lazy_cells(
+    cells,
+    x0,
     radius,
     lo,
     width,
     ncell,
     period,
     cell_start,
-    rank,
     lin_of_rank,
+    rank,
+    reach,
+    rmax_cell,
     counts,
-    nmiss,
-    offsets,
+    span,
     out,
     fill,
 ):
-    # counts[a] = #b with r_ab < R_a and nmiss[a] = #b of those with r_ab >= R_b (fill=False);
-    # with fill=True write them to out[offsets[a]:], as b when r_ab < R_b too and as -1 - b
-    # when b's own search misses a.
-    # Cell by cell: the candidates of a cell (the particles of every cell within the cell's
-    # largest radius) are copied once, with their periodic shift, into contiguous arrays that
-    # each particle of the cell then scans in a vectorisable loop.
-    ncells = cell_start.shape[0] - 1
+    # For every particle a of the cells ``cells`` (Morton ranks): counts[a] = #b with
+    # |x0_a - x0_b| < max(R_a, R_b) (fill=False); with fill, write them to out[span[a, 0]:].
+    # Cell by cell: the candidates (the particles of every cell within the largest radius of
+    # the cell or of any cell reaching into it, less the cells that no radius of either side
+    # reaches) are copied once, with their periodic shift, into contiguous arrays that each
+    # particle of the cell then scans in a vectorisable loop.
     n0 = ncell[0]
     n1 = ncell[1]
     n2 = ncell[2]
-    for rk in prange(ncells):
+    for ic in prange(cells.shape[0]):
+        rk = cells[ic]
         s = cell_start[rk]
         e = cell_start[rk + 1]
         if e == s:
@@ -234,17 +413,14 @@ def _gather_cells(
         cc0 = lin % n0
         cc1 = (lin // n0) % n1
         cc2 = lin // (n0 * n1)
-        rmax = 0.0
-        for a in range(s, e):
-            rmax = max(rmax, radius[a])
-        r2max = rmax * rmax
-        q0 = int(math.ceil(rmax / width[0])) if n0 > 1 else 0
-        q1 = int(math.ceil(rmax / width[1])) if n1 > 1 else 0
-        q2 = int(math.ceil(rmax / width[2])) if n2 > 1 else 0
+        rown = rmax_cell[lin]
+        sr = max(rown, reach[lin])
+        q0 = int(math.ceil(sr / width[0])) if n0 > 1 else 0
+        q1 = int(math.ceil(sr / width[1])) if n1 > 1 else 0
+        q2 = int(math.ceil(sr / width[2])) if n2 > 1 else 0
         f0, m0, full0 = _axis_range(0.0, cc0, q0, lo[0], width[0], n0, period[0])
         f1, m1, full1 = _axis_range(0.0, cc1, q1, lo[1], width[1], n1, period[1])
         f2, m2, full2 = _axis_range(0.0, cc2, q2, lo[2], width[2], n2, period[2])
-        # a full sweep of a periodic axis takes the minimum image per pair instead of a shift
         L0 = period[0] if full0 else 0.0
         L1 = period[1] if full1 else 0.0
         L2 = period[2] if full2 else 0.0
@@ -261,30 +437,32 @@ def _gather_cells(
             nc = 0
             for i2 in range(f2, f2 + m2):
                 d2 = 0.0 if full2 else max(abs(i2 - cc2) - 1, 0) * width[2]
-                if d2 * d2 >= r2max:
+                if d2 >= sr:
                     continue
                 j2 = i2 % n2
                 s2 = 0.0 if full2 else ((i2 - j2) // n2) * period[2]
                 for i1 in range(f1, f1 + m1):
                     d1 = 0.0 if full1 else max(abs(i1 - cc1) - 1, 0) * width[1]
-                    if d2 * d2 + d1 * d1 >= r2max:
+                    if d2 * d2 + d1 * d1 >= sr * sr:
                         continue
                     j1 = i1 % n1
                     s1 = 0.0 if full1 else ((i1 - j1) // n1) * period[1]
                     for i0 in range(f0, f0 + m0):
                         d0 = 0.0 if full0 else max(abs(i0 - cc0) - 1, 0) * width[0]
-                        if d2 * d2 + d1 * d1 + d0 * d0 >= r2max:
-                            continue
                         j0 = i0 % n0
+                        cl = j0 + n0 * (j1 + n1 * j2)
+                        rc = max(rown, rmax_cell[cl])
+                        if d2 * d2 + d1 * d1 + d0 * d0 >= rc * rc:
+                            continue
                         s0 = 0.0 if full0 else ((i0 - j0) // n0) * period[0]
-                        c = rank[j0 + n0 * (j1 + n1 * j2)]
+                        c = rank[cl]
                         b0 = cell_start[c]
                         b1 = cell_start[c + 1]
                         if sweep == 1:
                             for b in range(b0, b1):
-                                cx[nc + b - b0] = x[b, 0] + s0
-                                cy[nc + b - b0] = x[b, 1] + s1
-                                cz[nc + b - b0] = x[b, 2] + s2
+                                cx[nc + b - b0] = x0[b, 0] + s0
+                                cy[nc + b - b0] = x0[b, 1] + s1
+                                cz[nc + b - b0] = x0[b, 2] + s2
                                 cr2[nc + b - b0] = radius[b] * radius[b]
                                 cid[nc + b - b0] = b
                         nc += b1 - b0
@@ -297,13 +475,13 @@ def _gather_cells(
         rr = np.empty(nc if fill else 0)
         buf = np.empty(nc + 1 if fill else 0, dtype=np.int64)
         for a in range(s, e):
-            xa0 = x[a, 0]
-            xa1 = x[a, 1]
-            xa2 = x[a, 2]
+            xa0 = x0[a, 0]
+            xa1 = x0[a, 1]
+            xa2 = x0[a, 2]
             ra2 = radius[a] * radius[a]
             k = 0
             if not fill:
-                km = 0
+                fk = 0.0
                 for j in range(nc):
                     dx = xa0 - cx[j]
                     dx -= L0 * np.rint(dx * iL0)
@@ -312,12 +490,9 @@ def _gather_cells(
                     dz = xa2 - cz[j]
                     dz -= L2 * np.rint(dz * iL2)
                     rr2 = dx * dx + dy * dy + dz * dz
-                    inside = rr2 < ra2
-                    k += 1 if inside else 0
-                    km += 1 if inside and rr2 >= cr2[j] else 0
-                nmiss[a] = km
+                    fk += 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
+                k = int(fk)
             else:
-                # distances in a vectorised pass, then a branch-free compaction
                 for j in range(nc):
                     dx = xa0 - cx[j]
                     dx -= L0 * np.rint(dx * iL0)
@@ -327,113 +502,47 @@ def _gather_cells(
                     dz -= L2 * np.rint(dz * iL2)
                     rr[j] = dx * dx + dy * dy + dz * dz
                 for j in range(nc):
-                    buf[k] = cid[j] if rr[j] < cr2[j] else -1 - cid[j]
-                    k += 1 if rr[j] < ra2 else 0
-                pos = offsets[a]
+                    buf[k] = cid[j]
+                    k += 1 if rr[j] < max(ra2, cr2[j]) else 0
+                pos = span[a, 0]
                 for t in range(k):
                     out[pos + t] = buf[t]
-            counts[a] = k
+            if not fill:
+                counts[a] = k
 
 
 @njit(cache=True)
-def _count_extra(offsets, idx, counts, nmiss):
-    # extra[b] = #a whose list holds b flagged (-1 - b): b's own search missed a
-    n = counts.shape[0]
-    extra = np.zeros(n, dtype=np.int32)
-    for a in range(n):
-        if nmiss[a] == 0:
-            continue
-        for k in range(offsets[a], offsets[a] + counts[a]):
-            if idx[k] < 0:
-                extra[-1 - idx[k]] += 1
-    return extra
+def _cells_to_make(need, x0, lo, width, ncell, rank, built_cell):
+    # the Morton ranks of the cells of the particles ``need`` whose lists are not made
+    # (each once); marks them in built_cell
+    out = np.empty(need.shape[0], dtype=np.int64)
+    m = 0
+    for i in range(need.shape[0]):
+        a = need[i]
+        c0 = min(max(int(math.floor((x0[a, 0] - lo[0]) / width[0])), 0), ncell[0] - 1)
+        c1 = min(max(int(math.floor((x0[a, 1] - lo[1]) / width[1])), 0), ncell[1] - 1)
+        c2 = min(max(int(math.floor((x0[a, 2] - lo[2]) / width[2])), 0), ncell[2] - 1)
+        rk = rank[c0 + ncell[0] * (c1 + ncell[1] * c2)]
+        if not built_cell[rk]:
+            built_cell[rk] = True
+            out[m] = rk
+            m += 1
+    return out[:m]
 
 
 @njit(cache=True)
-def _spread(goff, offsets, counts, idx):
-    # move the list of a from goff[a] to offsets[a] >= goff[a], in place (from the end, so no
-    # entry is overwritten before it moves), opening room for the extras after each list
-    n = counts.shape[0]
-    for a in range(n - 1, -1, -1):
-        src = goff[a]
-        dst = offsets[a]
-        if dst == src:
-            break  # offsets - goff is non-decreasing: the lists before a stay put
-        for t in range(counts[a] - 1, -1, -1):
-            idx[dst + t] = idx[src + t]
-
-
-@njit(cache=True)
-def _append_extra(offsets, idx, counts, nmiss):
-    # add a to the list of every b whose own search missed a (r_ab < R_a, r_ab >= R_b)
-    n = counts.shape[0]
-    fill = np.empty(n, dtype=np.int64)
-    for a in range(n):
-        fill[a] = offsets[a] + counts[a]
-    for a in range(n):
-        if nmiss[a] == 0:
-            continue
-        for k in range(offsets[a], offsets[a] + counts[a]):
-            b = idx[k]
-            if b < 0:
-                b = -1 - b
-                idx[fill[b]] = a
-                fill[b] += 1
-
-
-@njit(cache=True, parallel=True)
-def _unflag(idx):
-    for k in prange(idx.shape[0]):
-        b = idx[k]
-        idx[k] = b if b >= 0 else -1 - b
-
-
-def cell_starts(x: np.ndarray, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
-    """(start of each cell's particles in Morton rank order, cell rank) for particles that are
-    already sorted by ``spatial_order``; raises AssertionError if they are not."""
-    cid = _cell_ids(x, grid.lo, grid.width, grid.ncell)
-    rank = _morton_rank(grid.ncell)
-    key = rank[cid]
-    order, start = _counting_sort(key, grid.total)
-    assert np.all(order == np.arange(len(x))), "particles not in spatial order"
-    return start, rank
-
-
-def build_lists(
-    x: np.ndarray, radius: np.ndarray, grid: Grid, symmetric: bool = True
-) -> NeighbourList:
-    """Neighbour lists of particles sorted by ``spatial_order(x, grid)``.
-
-    With ``symmetric`` the list of a holds every b with r_ab < max(R_a, R_b); otherwise only the
-    gather set r_ab < R_a. The lists keep ``radius`` (not a copy). Any grid works, but the
-    search is fastest with cells of about the median radius.
-    """
-    n = len(x)
-    start, rank = cell_starts(x, grid)
-    lin_of_rank = np.empty_like(rank)
-    lin_of_rank[rank] = np.arange(len(rank))
-    counts = np.zeros(n, dtype=np.int32)
-    nmiss = np.zeros(n, dtype=np.int32)
-    args = (x, radius, grid.lo, grid.width, grid.ncell, grid.period, start, rank, lin_of_rank)
-    _gather_cells(*args, counts, nmiss, np.zeros(1, dtype=np.int64), np.zeros(1, INDEX), False)
-    goff = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(counts, out=goff[1:])
-    # one array holds the gather lists and, in the symmetric case, the extras (each missed
-    # pair adds one entry to the list of the particle that missed it): no second copy
-    nextra = int(nmiss.sum()) if symmetric else 0
-    idx = np.empty(goff[-1] + nextra, dtype=INDEX)
-    _gather_cells(*args, counts, nmiss, goff, idx, True)
-    offsets = goff
-    if nextra:
-        extra = _count_extra(goff, idx, counts, nmiss)
-        offsets = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(counts + extra, out=offsets[1:])
-        _spread(goff, offsets, counts, idx)
-        _append_extra(offsets, idx, counts, nmiss)
-    _unflag(idx)
-    return NeighbourList(
-        offsets=offsets, idx=idx, radius=radius, x0=x.copy(), period=grid.period.copy()
-    )
+def _members(cells, cell_start):
+    # the particles of the cells ``cells`` (Morton ranks), cell by cell
+    m = 0
+    for rk in cells:
+        m += cell_start[rk + 1] - cell_start[rk]
+    out = np.empty(m, dtype=np.int64)
+    m = 0
+    for rk in cells:
+        for a in range(cell_start[rk], cell_start[rk + 1]):
+            out[m] = a
+            m += 1
+    return out
 
 
 @njit(cache=True, parallel=True)
@@ -479,7 +588,7 @@ def brute_force_pairs(
 
 
 @njit(cache=True, parallel=True)
-def pairs_within_support(x, h, offsets, idx, period, support):
+def pairs_within_support(x, h, span, idx, period, support):
     """Number of (a, b) list entries with r_ab < support h_a (the gather neighbours, self
     included): the pair interactions of one density pass."""
     n = x.shape[0]
@@ -487,7 +596,7 @@ def pairs_within_support(x, h, offsets, idx, period, support):
     for a in prange(n):
         r2max = (support * h[a]) ** 2
         c = 0
-        for k in range(offsets[a], offsets[a + 1]):
+        for k in range(span[a, 0], span[a, 1]):
             b = idx[k]
             dx = min_image(x[a, 0] - x[b, 0], period[0])
             dy = min_image(x[a, 1] - x[b, 1], period[1])

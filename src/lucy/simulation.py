@@ -273,10 +273,23 @@ class Simulation:
         radius = radius[order]
         # free the old lists and the pair-loop rows first (the rows are repacked whole on
         # the next use): the peak memory holds one set of lists
+        # with block steps, when few particles are active, the lists are made lazily: those of
+        # the particles an event reads, when it reads them (the shock of a blast moves fast and
+        # forces frequent rebuilds, but only its neighbourhood is active in between)
+        lazy = self.individual and self.active is not None and 4 * len(self.active) < p.n
+        capacity = int(self.nlist.used[0]) if self.nlist is not None else 0
         self.nlist = None
         self._pack = None
-        self.nlist = nb.build_lists(p.x, radius, grid)
+        if lazy:
+            self.nlist = nb.lazy_lists(p.x, radius, grid, capacity)
+        else:
+            self.nlist = nb.build_lists(p.x, radius, grid)
         self.n_rebuilds += 1
+
+    def _lists_of(self, parts: np.ndarray) -> None:
+        """Make the (lazy) neighbour lists of ``parts`` that are not made yet."""
+        if self.nlist is not None:
+            nb.ensure_built(self.nlist, parts)
 
     def _drifts(self) -> tuple[np.ndarray, float]:
         nl = self.nlist
@@ -307,6 +320,7 @@ class Simulation:
         n_builds = self.n_rebuilds
         for _ in range(12):
             self.ensure_neighbours()
+            self._lists_of(self.active)
             nl = self.nlist
             d, dmax = self._drifts()
             hmax = (nl.radius - d - dmax) / ph.support
@@ -331,7 +345,7 @@ class Simulation:
                 p.drho,
                 p.sign_ratio,
                 self._flag,
-                nl.offsets,
+                nl.span,
                 nl.idx,
                 nl.period,
                 hmax,
@@ -463,7 +477,7 @@ class Simulation:
             p.du,
             p.maxmu,
             p.vsmax,
-            nl.offsets,
+            nl.span,
             nl.idx,
             nl.period,
             *ph.force_params,
@@ -571,7 +585,7 @@ class Simulation:
         work = np.concatenate([active, touched])
         q = self._pack_particles(work)
         frc.signal_maxima(
-            active, q, p.maxmu, p.vsmax, nl.offsets, nl.idx, nl.period, ph.support, ph.beta
+            active, q, p.maxmu, p.vsmax, nl.span, nl.idx, nl.period, ph.support, ph.beta
         )
         ts.signal_speed(active, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
         ts.criteria(active, p.h, p.vsig, p.a, ph.courant, ph.c_force, A["dt_cand"])
@@ -586,7 +600,7 @@ class Simulation:
             self._tick,
             self._smax,
             lim,
-            nl.offsets,
+            nl.span,
             nl.idx,
             p.x,
             p.h,
@@ -607,7 +621,7 @@ class Simulation:
                     t_now,
                     np.int64(lim),
                     np.int64(lim) * np.int64(A["new_len"][active].min()),
-                    nl.offsets,
+                    nl.span,
                     nl.idx,
                     p.x,
                     p.h,
@@ -629,7 +643,7 @@ class Simulation:
             A["dv_open"],
             A["du_imp"],
             A["du_open"],
-            nl.offsets,
+            nl.span,
             nl.idx,
             nl.period,
             *ph.force_params,
@@ -656,11 +670,15 @@ class Simulation:
         )
 
     def _touched(self) -> np.ndarray:
-        """The inactive neighbours of the active particles."""
+        """The inactive neighbours of the active particles (their lists and those of the active
+        ones made, when lazy)."""
+        self._lists_of(self.active)
         nl = self.nlist
         flag = np.zeros(self.particles.n, dtype=np.int8)
-        ts.mark_touched(self.active, self.aux["is_active"], nl.offsets, nl.idx, flag)
-        return np.flatnonzero(flag).astype(np.int64)
+        ts.mark_touched(self.active, self.aux["is_active"], nl.span, nl.idx, flag)
+        touched = np.flatnonzero(flag).astype(np.int64)
+        self._lists_of(touched)
+        return touched
 
     def _block_event(self) -> None:
         """Advance to the next block event: drift everyone, then density, forces and impulses

@@ -70,7 +70,7 @@ def assign_steps(
     tick,
     smax,
     limit_factor,
-    offsets,
+    span,
     idx,
     x,
     h,
@@ -89,7 +89,7 @@ def assign_steps(
         # no neighbour's step is below dt_floor: within limit_factor of it, nothing limits a
         if limit_factor > 0 and lim > limit_factor * dt_floor:
             r2max = (support * h[a]) ** 2
-            for k in range(offsets[a], offsets[a + 1]):
+            for k in range(span[a, 0], span[a, 1]):
                 b = idx[k]
                 if b == a:
                     continue
@@ -126,7 +126,7 @@ def wake_up(
     t_now,
     limit_factor,
     s_low,
-    offsets,
+    span,
     idx,
     x,
     h,
@@ -144,7 +144,7 @@ def wake_up(
             continue  # within limit_factor of the shortest active step: cannot be woken
         r2max = (support * h[d]) ** 2
         smin = np.int64(t1[d] - t0[d])
-        for k in range(offsets[d], offsets[d + 1]):
+        for k in range(span[d, 0], span[d, 1]):
             c = idx[k]
             if not is_active[c]:
                 continue
@@ -168,12 +168,12 @@ def wake_up(
 
 
 @njit(cache=True, parallel=True)
-def mark_touched(active, is_active, offsets, idx, flag):
+def mark_touched(active, is_active, span, idx, flag):
     """flag[b] = 1 for every inactive neighbour b of an active particle (benign same-value
     writes from several threads)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
-        for k in range(offsets[a], offsets[a + 1]):
+        for k in range(span[a, 0], span[a, 1]):
             b = idx[k]
             if not is_active[b]:
                 flag[b] = 1

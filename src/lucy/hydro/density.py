@@ -33,7 +33,7 @@ OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def _sums(a, ha, q, sgn, offsets, idx, period, kid, dim, support, full, bx, by, bz, bb):
+def _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb):
     # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
     #  sum sgn_b m w); the curl and sign sums only when ``full``.
     # Two passes: the separations of the whole list (periodic minimum image dx - L rint(dx/L)),
@@ -51,8 +51,8 @@ def _sums(a, ha, q, sgn, offsets, idx, period, kid, dim, support, full, bx, by, 
     xa1 = q[a, 1]
     xa2 = q[a, 2]
     r2max = (support * ha) ** 2
-    k0 = offsets[a]
-    nk = offsets[a + 1] - k0
+    k0 = span[a, 0]
+    nk = span[a, 1] - k0
     nc = 0
     for t in range(nk):
         b = idx[k0 + t]
@@ -115,7 +115,7 @@ def _one(
     drho,
     ratio,
     flag,
-    offsets,
+    span,
     idx,
     period,
     hmax,
@@ -143,9 +143,7 @@ def _one(
         hhi = np.inf
         converged = False
         for _ in range(maxiter):
-            sums = _sums(
-                a, ha, q, sgn, offsets, idx, period, kid, dim, support, full, bx, by, bz, bb
-            )
+            sums = _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb)
             hd = sigma / ha**dim
             rs = sums[0] * hd
             drs = sums[1] * hd / ha  # d rho_sum / dh
@@ -175,7 +173,7 @@ def _one(
             flag[a] = NOT_CONVERGED
         h[a] = ha
     else:
-        sums = _sums(a, ha, q, sgn, offsets, idx, period, kid, dim, support, full, bx, by, bz, bb)
+        sums = _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb)
     hd = sigma / ha**dim
     g = hd / ha  # sigma h^-(d+1): dW/dr = g dw
     if mode == MODE_CONTINUITY:
@@ -212,7 +210,7 @@ def density(
     drho,
     ratio,
     flag,
-    offsets,
+    span,
     idx,
     period,
     hmax,
@@ -264,7 +262,7 @@ def density(
                 drho,
                 ratio,
                 flag,
-                offsets,
+                span,
                 idx,
                 period,
                 hmax,

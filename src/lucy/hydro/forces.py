@@ -123,7 +123,7 @@ def _signal(q, b, r2, ha, ra2, vr, beta):
 
 
 @njit(cache=True, parallel=True)
-def signal_maxima(active, q, maxmu, vsmax, offsets, idx, period, support, beta):
+def signal_maxima(active, q, maxmu, vsmax, span, idx, period, support, beta):
     """maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over the
     neighbours within either kernel (the inputs of ``lucy.timestepping.signal_speed``; the same
     values ``forces`` returns)."""
@@ -133,7 +133,7 @@ def signal_maxima(active, q, maxmu, vsmax, offsets, idx, period, support, beta):
         ra2 = (support * ha) ** 2
         mm = 0.0
         vm = 0.0
-        for k in range(offsets[a], offsets[a + 1]):
+        for k in range(span[a, 0], span[a, 1]):
             b = idx[k]
             if b == a:
                 continue
@@ -268,7 +268,7 @@ def forces(
     du,
     maxmu,
     vsmax,
-    offsets,
+    span,
     idx,
     period,
     kid,
@@ -300,7 +300,7 @@ def forces(
         dua = 0.0
         mm = 0.0
         vm = 0.0
-        for k in range(offsets[a], offsets[a + 1]):
+        for k in range(span[a, 0], span[a, 1]):
             b = idx[k]
             if b == a:
                 continue
@@ -369,7 +369,7 @@ def forces_block(
     dv_open,
     du_imp,
     du_open,
-    offsets,
+    span,
     idx,
     period,
     kid,
@@ -417,7 +417,7 @@ def forces_block(
         oy = 0.0
         oz = 0.0
         ou = 0.0
-        for k in range(offsets[c], offsets[c + 1]):
+        for k in range(span[c, 0], span[c, 1]):
             d = idx[k]
             if d == c or not (act or is_active[d]):
                 continue
