@@ -274,13 +274,13 @@ class Simulation:
         order = nb.spatial_order(p.x, grid)
         self._permute(order)
         radius = radius[order]
-        # free the old lists and the pair-loop rows first (the rows are repacked whole on
-        # the next use): the peak memory holds one set of lists
         # with block steps, when few particles are active, the lists are made lazily: those of
         # the particles an event reads, when it reads them (the shock of a blast moves fast and
         # forces frequent rebuilds, but only its neighbourhood is active in between)
         lazy = self.individual and self.active is not None and 4 * len(self.active) < p.n
         capacity = int(self.nlist.used[0]) if self.nlist is not None else 0
+        # free the old lists and the pair-loop rows first (the rows are packed again as the
+        # loops need them): the peak memory holds one set of lists
         self.nlist = None
         self._pack = None
         if lazy:
