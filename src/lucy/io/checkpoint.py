@@ -33,7 +33,7 @@ import h5py
 import numpy as np
 
 FORMAT = "lucy-checkpoint"
-VERSION = 1
+VERSION = 2  # 2: neighbour lists as span (N, 2) and lazy-build fields
 _NAME = re.compile(r"^checkpoint_(\d+)\.h5$")
 
 
