@@ -56,18 +56,22 @@ def empty_pack(n: int) -> np.ndarray:
     return buf[skip : skip + n * NPACK].reshape(n, NPACK)
 
 
+@njit(cache=True, inline="always")
+def _pack_xvm(a, x, v, m, out):
+    out[a, 0] = x[a, 0]
+    out[a, 1] = x[a, 1]
+    out[a, 2] = x[a, 2]
+    out[a, 3] = v[a, 0]
+    out[a, 4] = v[a, 1]
+    out[a, 5] = v[a, 2]
+    out[a, MASS] = m[a]
+
+
 @njit(cache=True, parallel=True)
 def pack_kinematics(rows, x, v, m, out):
     """The first cache line of the rows ``rows`` of ``out``: x, v, m (what the density reads)."""
     for ir in prange(rows.shape[0]):
-        a = rows[ir]
-        out[a, 0] = x[a, 0]
-        out[a, 1] = x[a, 1]
-        out[a, 2] = x[a, 2]
-        out[a, 3] = v[a, 0]
-        out[a, 4] = v[a, 1]
-        out[a, 5] = v[a, 2]
-        out[a, MASS] = m[a]
+        _pack_xvm(rows[ir], x, v, m, out)
 
 
 # fast-math without nnan/ninf: NaNs must survive to the health checks
@@ -90,12 +94,7 @@ def pack(rows, x, v, m, u, h, rho, P, cs, omega, alpha, balsara, gradh, out):
     x, v, m, h, 1/h, rho, 1/(Omega rho^2), P, c_s, alpha, Balsara factor, u."""
     for ir in prange(rows.shape[0]):
         a = rows[ir]
-        out[a, 0] = x[a, 0]
-        out[a, 1] = x[a, 1]
-        out[a, 2] = x[a, 2]
-        out[a, 3] = v[a, 0]
-        out[a, 4] = v[a, 1]
-        out[a, 5] = v[a, 2]
+        _pack_xvm(a, x, v, m, out)
         ha = h[a]
         out[a, H] = ha
         out[a, HINV] = 1.0 / ha
@@ -106,7 +105,6 @@ def pack(rows, x, v, m, u, h, rho, P, cs, omega, alpha, balsara, gradh, out):
         out[a, CS] = cs[a]
         out[a, ALPHA] = alpha[a]
         out[a, BAL] = balsara[a]
-        out[a, MASS] = m[a]
         out[a, UINT] = u[a]
 
 
