@@ -333,6 +333,14 @@ def _cell_rmax(radius, cell_start, rank):
     return rmax
 
 
+@njit(cache=True, inline="always")
+def _cell_index(j, n, period):
+    # cell j along an axis of n cells: wrapped when periodic, -1 outside an open axis
+    if period > 0.0:
+        return j % n
+    return j if 0 <= j < n else -1
+
+
 @njit(cache=True)
 def _cell_reach(rmax, width, ncell, period):
     # reach[c] >= R_b of every particle b whose search sphere can touch cell c (each cell's
@@ -353,22 +361,16 @@ def _cell_reach(rmax, width, ncell, period):
         q1 = min(int(math.ceil(r / width[1])), n1) if n1 > 1 else 0
         q2 = min(int(math.ceil(r / width[2])), n2) if n2 > 1 else 0
         for o2 in range(-q2, q2 + 1):
-            j2 = c2 + o2
-            if period[2] > 0.0:
-                j2 %= n2
-            elif j2 < 0 or j2 >= n2:
+            j2 = _cell_index(c2 + o2, n2, period[2])
+            if j2 < 0:
                 continue
             for o1 in range(-q1, q1 + 1):
-                j1 = c1 + o1
-                if period[1] > 0.0:
-                    j1 %= n1
-                elif j1 < 0 or j1 >= n1:
+                j1 = _cell_index(c1 + o1, n1, period[1])
+                if j1 < 0:
                     continue
                 for o0 in range(-q0, q0 + 1):
-                    j0 = c0 + o0
-                    if period[0] > 0.0:
-                        j0 %= n0
-                    elif j0 < 0 or j0 >= n0:
+                    j0 = _cell_index(c0 + o0, n0, period[0])
+                    if j0 < 0:
                         continue
                     t = j0 + n0 * (j1 + n1 * j2)
                     reach[t] = max(reach[t], r)
