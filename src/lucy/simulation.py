@@ -483,6 +483,7 @@ class Simulation:
             nl.span,
             nl.idx,
             nl.period,
+            nl.max_length,
             *ph.force_params,
         )
         ts.signal_speed(act, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
@@ -588,7 +589,16 @@ class Simulation:
         work = np.concatenate([active, touched])
         q = self._pack_particles(work)
         frc.signal_maxima(
-            active, q, p.maxmu, p.vsmax, nl.span, nl.idx, nl.period, ph.support, ph.beta
+            active,
+            q,
+            p.maxmu,
+            p.vsmax,
+            nl.span,
+            nl.idx,
+            nl.period,
+            nl.max_length,
+            ph.support,
+            ph.beta,
         )
         ts.signal_speed(active, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
         ts.criteria(active, p.h, p.vsig, p.a, ph.courant, ph.c_force, A["dt_cand"])
@@ -649,6 +659,7 @@ class Simulation:
             nl.span,
             nl.idx,
             nl.period,
+            nl.max_length,
             *ph.force_params,
         )
         A["v_half"][work] += A["dv"][work]

@@ -36,7 +36,6 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import w_dw
-from ..neighbours import min_image
 
 ENERGY_BENZ, ENERGY_SYMMETRIC = 0, 1
 VISC_MG83, VISC_M97 = 0, 1
@@ -120,35 +119,79 @@ def _signal(q, b, r2, ha, ra2, vr, beta):
     return -hbar * vn * math.sqrt(r2) / (r2 + 0.01 * hbar * hbar), q[b, CS] - beta * vn
 
 
-@njit(cache=True, parallel=True)
-def signal_maxima(active, q, maxmu, vsmax, span, idx, period, support, beta):
+_NO_MASK = np.zeros(0, dtype=np.bool_)
+
+
+@njit(cache=True, inline="always")
+def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, keep_all, is_active):
+    # The neighbours of a within either kernel (r < support max(h_a, h_b), b != a), compacted
+    # branch-free into bx, by, bz (separations, periodic minimum image dx - L rint(dx/L)) and
+    # bb (indices); returns their number. Reads only the first cache line of each row (x, h).
+    # Unless ``keep_all``, only the neighbours b with is_active[b] are kept.
+    p0 = period[0]
+    p1 = period[1]
+    p2 = period[2]
+    i0 = 1.0 / p0 if p0 > 0.0 else 0.0
+    i1 = 1.0 / p1 if p1 > 0.0 else 0.0
+    i2 = 1.0 / p2 if p2 > 0.0 else 0.0
+    xa0 = q[a, 0]
+    xa1 = q[a, 1]
+    xa2 = q[a, 2]
+    s2 = support * support
+    k0 = span[a, 0]
+    nc = 0
+    for t in range(span[a, 1] - k0):
+        b = idx[k0 + t]
+        dx = xa0 - q[b, 0]
+        dx -= p0 * np.rint(dx * i0)
+        dy = xa1 - q[b, 1]
+        dy -= p1 * np.rint(dy * i1)
+        dz = xa2 - q[b, 2]
+        dz -= p2 * np.rint(dz * i2)
+        r2 = dx * dx + dy * dy + dz * dz
+        hb = q[b, H]
+        bx[nc] = dx
+        by[nc] = dy
+        bz[nc] = dz
+        bb[nc] = b
+        keep = (r2 < max(ra2, s2 * hb * hb)) and b != a and (keep_all or is_active[b])
+        nc += 1 if keep else 0
+    return nc
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
+def signal_maxima(active, q, maxmu, vsmax, span, idx, period, maxlen, support, beta):
     """maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over the
     neighbours within either kernel (the inputs of ``lucy.timestepping.signal_speed``; the same
-    values ``forces`` returns)."""
-    for ia in prange(active.shape[0]):
-        a = active[ia]
-        ha = q[a, H]
-        ra2 = (support * ha) ** 2
-        mm = 0.0
-        vm = 0.0
-        for k in range(span[a, 0], span[a, 1]):
-            b = idx[k]
-            if b == a:
-                continue
-            dx = min_image(q[a, 0] - q[b, 0], period[0])
-            dy = min_image(q[a, 1] - q[b, 1], period[1])
-            dz = min_image(q[a, 2] - q[b, 2], period[2])
-            r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= ra2 and r2 >= (support * q[b, H]) ** 2:
-                continue  # outside both kernels
-            vr = (
-                (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
-            ) / math.sqrt(r2)
-            mu, vs = _signal(q, b, r2, ha, ra2, vr, beta)
-            mm = max(mm, mu)
-            vm = max(vm, vs)
-        maxmu[a] = mm
-        vsmax[a] = vm
+    values ``forces`` returns); ``maxlen`` >= the longest list."""
+    nact = active.shape[0]
+    chunk = 64
+    for ic in prange((nact + chunk - 1) // chunk):
+        bx = np.empty(maxlen)
+        by = np.empty(maxlen)
+        bz = np.empty(maxlen)
+        bb = np.empty(maxlen, dtype=np.int64)
+        for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
+            a = active[ia]
+            ha = q[a, H]
+            ra2 = (support * ha) ** 2
+            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, True, _NO_MASK)
+            mm = 0.0
+            vm = 0.0
+            for t in range(nc):
+                b = bb[t]
+                dx = bx[t]
+                dy = by[t]
+                dz = bz[t]
+                r2 = dx * dx + dy * dy + dz * dz
+                vr = (
+                    (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
+                ) / math.sqrt(r2)
+                mu, vs = _signal(q, b, r2, ha, ra2, vr, beta)
+                mm = max(mm, mu)
+                vm = max(vm, vs)
+            maxmu[a] = mm
+            vsmax[a] = vm
 
 
 @njit(cache=True, inline="always")
@@ -269,6 +312,7 @@ def forces(
     span,
     idx,
     period,
+    maxlen,
     kid,
     dim,
     sigma,
@@ -282,74 +326,76 @@ def forces(
 ):
     """Accelerations ``acc``, du/dt ``du`` and the signal maxima ``maxmu``, ``vsmax`` (see
     ``signal_maxima``) of the active particles (in place), from the packed particle array ``q``
-    (see ``pack``)."""
-    for ia in prange(active.shape[0]):
-        a = active[ia]
-        ha = q[a, H]
-        hainv = q[a, HINV]
-        ga = sigma * _ipow(hainv, dim + 1)
-        ra2 = (support * ha) ** 2
-        xa0 = q[a, 0]
-        xa1 = q[a, 1]
-        xa2 = q[a, 2]
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        dua = 0.0
-        mm = 0.0
-        vm = 0.0
-        for k in range(span[a, 0], span[a, 1]):
-            b = idx[k]
-            if b == a:
-                continue
-            dx = min_image(xa0 - q[b, 0], period[0])
-            dy = min_image(xa1 - q[b, 1], period[1])
-            dz = min_image(xa2 - q[b, 2], period[2])
-            r2 = dx * dx + dy * dy + dz * dz
-            fr, dup, mu, vs = _pair(
-                q,
-                b,
-                dx,
-                dy,
-                dz,
-                r2,
-                ha,
-                hainv,
-                ga,
-                ra2,
-                q[a, RHO],
-                q[a, PRES],
-                q[a, CS],
-                q[a, UINT],
-                q[a, ALPHA],
-                q[a, BAL],
-                q[a, IOR2],
-                q[a, 3],
-                q[a, 4],
-                q[a, 5],
-                kid,
-                dim,
-                sigma,
-                support,
-                gradh,
-                energy_form,
-                visc_form,
-                beta,
-                alpha_u,
-                evolve_u,
-            )
-            ax -= fr * dx
-            ay -= fr * dy
-            az -= fr * dz
-            dua += dup
-            mm = max(mm, mu)
-            vm = max(vm, vs)
-        acc[a, 0] = ax
-        acc[a, 1] = ay
-        acc[a, 2] = az
-        du[a] = dua if evolve_u else 0.0
-        maxmu[a] = mm
-        vsmax[a] = vm
+    (see ``pack``); ``maxlen`` >= the longest list. Two passes a particle, as in the density:
+    the neighbours within either kernel (``_near``), then the pair terms of those only."""
+    nact = active.shape[0]
+    chunk = 64
+    for ic in prange((nact + chunk - 1) // chunk):
+        bx = np.empty(maxlen)
+        by = np.empty(maxlen)
+        bz = np.empty(maxlen)
+        bb = np.empty(maxlen, dtype=np.int64)
+        for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
+            a = active[ia]
+            ha = q[a, H]
+            hainv = q[a, HINV]
+            ga = sigma * _ipow(hainv, dim + 1)
+            ra2 = (support * ha) ** 2
+            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, True, _NO_MASK)
+            ax = 0.0
+            ay = 0.0
+            az = 0.0
+            dua = 0.0
+            mm = 0.0
+            vm = 0.0
+            for t in range(nc):
+                dx = bx[t]
+                dy = by[t]
+                dz = bz[t]
+                fr, dup, mu, vs = _pair(
+                    q,
+                    bb[t],
+                    dx,
+                    dy,
+                    dz,
+                    dx * dx + dy * dy + dz * dz,
+                    ha,
+                    hainv,
+                    ga,
+                    ra2,
+                    q[a, RHO],
+                    q[a, PRES],
+                    q[a, CS],
+                    q[a, UINT],
+                    q[a, ALPHA],
+                    q[a, BAL],
+                    q[a, IOR2],
+                    q[a, 3],
+                    q[a, 4],
+                    q[a, 5],
+                    kid,
+                    dim,
+                    sigma,
+                    support,
+                    gradh,
+                    energy_form,
+                    visc_form,
+                    beta,
+                    alpha_u,
+                    evolve_u,
+                )
+                ax -= fr * dx
+                ay -= fr * dy
+                az -= fr * dz
+                dua += dup
+                mm = max(mm, mu)
+                vm = max(vm, vs)
+            acc[a, 0] = ax
+            acc[a, 1] = ay
+            acc[a, 2] = az
+            du[a] = dua if evolve_u else 0.0
+            maxmu[a] = mm
+            vsmax[a] = vm
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -370,6 +416,7 @@ def forces_block(
     span,
     idx,
     period,
+    maxlen,
     kid,
     dim,
     sigma,
@@ -391,99 +438,100 @@ def forces_block(
     of the active particles). ``dv`` and ``du_imp`` get the impulses of every particle in
     ``work`` (active ones and their inactive neighbours), ``dv_open``/``du_open`` their opening
     halves (tau+ / 2), and ``acc``/``du`` the full rates of the active ones."""
-    for ic in prange(work.shape[0]):
-        c = work[ic]
-        act = is_active[c]
-        hc = q[c, H]
-        hcinv = q[c, HINV]
-        gc = sigma * _ipow(hcinv, dim + 1)
-        rc2 = (support * hc) ** 2
-        xc0 = q[c, 0]
-        xc1 = q[c, 1]
-        xc2 = q[c, 2]
-        t0c = t0[c]
-        t1c = t1[c]
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        duc = 0.0
-        ix = 0.0
-        iy = 0.0
-        iz = 0.0
-        iu = 0.0
-        ox = 0.0
-        oy = 0.0
-        oz = 0.0
-        ou = 0.0
-        for k in range(span[c, 0], span[c, 1]):
-            d = idx[k]
-            if d == c or not (act or is_active[d]):
-                continue
-            dx = min_image(xc0 - q[d, 0], period[0])
-            dy = min_image(xc1 - q[d, 1], period[1])
-            dz = min_image(xc2 - q[d, 2], period[2])
-            r2 = dx * dx + dy * dy + dz * dz
-            fr, dup, _, _ = _pair(
-                q,
-                d,
-                dx,
-                dy,
-                dz,
-                r2,
-                hc,
-                hcinv,
-                gc,
-                rc2,
-                q[c, RHO],
-                q[c, PRES],
-                q[c, CS],
-                q[c, UINT],
-                q[c, ALPHA],
-                q[c, BAL],
-                q[c, IOR2],
-                q[c, 3],
-                q[c, 4],
-                q[c, 5],
-                kid,
-                dim,
-                sigma,
-                support,
-                gradh,
-                energy_form,
-                visc_form,
-                beta,
-                alpha_u,
-                evolve_u,
-            )
-            if fr == 0.0 and dup == 0.0:
-                continue
+    nwork = work.shape[0]
+    chunk = 64
+    for ich in prange((nwork + chunk - 1) // chunk):
+        bx = np.empty(maxlen)
+        by = np.empty(maxlen)
+        bz = np.empty(maxlen)
+        bb = np.empty(maxlen, dtype=np.int64)
+        for ic in range(ich * chunk, min(nwork, (ich + 1) * chunk)):
+            c = work[ic]
+            act = is_active[c]
+            hc = q[c, H]
+            hcinv = q[c, HINV]
+            gc = sigma * _ipow(hcinv, dim + 1)
+            rc2 = (support * hc) ** 2
+            # the pairs due: within either kernel, with c or d active
+            nd = _near(q, c, rc2, span, idx, period, support, bx, by, bz, bb, act, is_active)
+            t0c = t0[c]
+            t1c = t1[c]
+            ax = 0.0
+            ay = 0.0
+            az = 0.0
+            duc = 0.0
+            ix = 0.0
+            iy = 0.0
+            iz = 0.0
+            iu = 0.0
+            ox = 0.0
+            oy = 0.0
+            oz = 0.0
+            ou = 0.0
+            for t in range(nd):
+                d = bb[t]
+                dx = bx[t]
+                dy = by[t]
+                dz = bz[t]
+                fr, dup, _, _ = _pair(
+                    q,
+                    d,
+                    dx,
+                    dy,
+                    dz,
+                    dx * dx + dy * dy + dz * dz,
+                    hc,
+                    hcinv,
+                    gc,
+                    rc2,
+                    q[c, RHO],
+                    q[c, PRES],
+                    q[c, CS],
+                    q[c, UINT],
+                    q[c, ALPHA],
+                    q[c, BAL],
+                    q[c, IOR2],
+                    q[c, 3],
+                    q[c, 4],
+                    q[c, 5],
+                    kid,
+                    dim,
+                    sigma,
+                    support,
+                    gradh,
+                    energy_form,
+                    visc_form,
+                    beta,
+                    alpha_u,
+                    evolve_u,
+                )
+                if act:
+                    ax -= fr * dx
+                    ay -= fr * dy
+                    az -= fr * dz
+                    duc += dup
+                tau_m = t_now - max(t0c, t0[d])
+                tau_p = min(t1c, t1[d]) - t_now
+                half_p = 0.5 * tau_p * tick
+                kap = 0.5 * (tau_m + tau_p) * tick
+                ix -= kap * fr * dx
+                iy -= kap * fr * dy
+                iz -= kap * fr * dz
+                iu += kap * dup
+                ox -= half_p * fr * dx
+                oy -= half_p * fr * dy
+                oz -= half_p * fr * dz
+                ou += half_p * dup
             if act:
-                ax -= fr * dx
-                ay -= fr * dy
-                az -= fr * dz
-                duc += dup
-            tau_m = t_now - max(t0c, t0[d])
-            tau_p = min(t1c, t1[d]) - t_now
-            half_p = 0.5 * tau_p * tick
-            kap = 0.5 * (tau_m + tau_p) * tick
-            ix -= kap * fr * dx
-            iy -= kap * fr * dy
-            iz -= kap * fr * dz
-            iu += kap * dup
-            ox -= half_p * fr * dx
-            oy -= half_p * fr * dy
-            oz -= half_p * fr * dz
-            ou += half_p * dup
-        if act:
-            acc[c, 0] = ax
-            acc[c, 1] = ay
-            acc[c, 2] = az
-            du[c] = duc if evolve_u else 0.0
-        dv[c, 0] = ix
-        dv[c, 1] = iy
-        dv[c, 2] = iz
-        dv_open[c, 0] = ox
-        dv_open[c, 1] = oy
-        dv_open[c, 2] = oz
-        du_imp[c] = iu if evolve_u else 0.0
-        du_open[c] = ou if evolve_u else 0.0
+                acc[c, 0] = ax
+                acc[c, 1] = ay
+                acc[c, 2] = az
+                du[c] = duc if evolve_u else 0.0
+            dv[c, 0] = ix
+            dv[c, 1] = iy
+            dv[c, 2] = iz
+            dv_open[c, 0] = ox
+            dv_open[c, 1] = oy
+            dv_open[c, 2] = oz
+            du_imp[c] = iu if evolve_u else 0.0
+            du_open[c] = ou if evolve_u else 0.0
