@@ -588,17 +588,29 @@ class Simulation:
         t_now = self._t_now
         work = np.concatenate([active, touched])
         q = self._pack_particles(work)
-        frc.signal_maxima(
+        # the neighbours within either kernel of each active particle (its pairs this event,
+        # with the inactive ones too: d's lists are not needed) and the signal maxima
+        ub = np.zeros(len(active) + 1, dtype=np.int64)
+        np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
+        near = np.empty(int(ub[-1]), dtype=np.int64)
+        nn = np.empty(len(active), dtype=np.int64)
+        cnt = np.empty(len(active), dtype=np.int64)
+        frc.near_pairs(
             active,
+            A["is_active"],
             q,
-            p.maxmu,
-            p.vsmax,
             nl.span,
             nl.idx,
             nl.period,
             nl.max_length,
             ph.support,
             ph.beta,
+            ub,
+            near,
+            nn,
+            cnt,
+            p.maxmu,
+            p.vsmax,
         )
         ts.signal_speed(active, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
         ts.criteria(active, p.h, p.vsig, p.a, ph.courant, ph.c_force, A["dt_cand"])
@@ -613,8 +625,9 @@ class Simulation:
             self._tick,
             self._smax,
             lim,
-            nl.span,
-            nl.idx,
+            ub,
+            near,
+            nn,
             p.x,
             p.h,
             ph.support,
@@ -623,27 +636,27 @@ class Simulation:
             ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick),
         )
         A["t1"][active] = t_now + A["new_len"][active]
+        rec_off = np.zeros(len(active) + 1, dtype=np.int64)
+        np.cumsum(cnt, out=rec_off[1:])
         if lim > 0.0 and len(touched):
             self.n_woken += int(
                 ts.wake_up(
                     touched,
+                    active,
                     A["is_active"],
+                    ub,
+                    near,
+                    nn,
                     A["new_len"],
                     A["t0"],
                     A["t1"],
                     t_now,
                     np.int64(lim),
-                    np.int64(lim) * np.int64(A["new_len"][active].min()),
-                    nl.span,
-                    nl.idx,
-                    p.x,
-                    p.h,
-                    ph.support,
-                    nl.period,
                 )
             )
+        rec = np.empty((int(rec_off[-1]), 8))
         frc.forces_block(
-            work,
+            active,
             A["is_active"],
             q,
             A["t0"],
@@ -656,11 +669,27 @@ class Simulation:
             A["dv_open"],
             A["du_imp"],
             A["du_open"],
-            nl.span,
-            nl.idx,
+            ub,
+            near,
+            nn,
+            rec_off,
+            rec,
             nl.period,
-            nl.max_length,
             *ph.force_params,
+        )
+        frc.scatter_impulses(
+            touched,
+            A["is_active"],
+            ub,
+            near,
+            nn,
+            rec_off,
+            rec,
+            A["dv"],
+            A["dv_open"],
+            A["du_imp"],
+            A["du_open"],
+            ph.evolve_u,
         )
         A["v_half"][work] += A["dv"][work]
         A["u_half"][work] += A["du_imp"][work]
@@ -684,15 +713,13 @@ class Simulation:
         )
 
     def _touched(self) -> np.ndarray:
-        """The inactive neighbours of the active particles (their lists and those of the active
-        ones made, when lazy)."""
+        """The inactive neighbours of the active particles (the lists of the active ones made,
+        when lazy; the pair loops need no list of an inactive particle)."""
         self._lists_of(self.active)
         nl = self.nlist
         flag = np.zeros(self.particles.n, dtype=np.int8)
         ts.mark_touched(self.active, self.aux["is_active"], nl.span, nl.idx, flag)
-        touched = np.flatnonzero(flag).astype(np.int64)
-        self._lists_of(touched)
-        return touched
+        return np.flatnonzero(flag).astype(np.int64)
 
     def _block_event(self) -> None:
         """Advance to the next block event: drift everyone, then density, forces and impulses

@@ -70,8 +70,9 @@ def assign_steps(
     tick,
     smax,
     limit_factor,
-    span,
-    idx,
+    ub,
+    near,
+    nn,
     x,
     h,
     support,
@@ -81,18 +82,18 @@ def assign_steps(
 ):
     """New step length (ticks) of every active particle: its criterion, limited to
     ``limit_factor`` times the step of each neighbour within its kernel (their candidates for
-    active ones, their current steps otherwise), as an aligned power of two. ``dt_floor``: a
-    lower bound of every particle's step or candidate (``shortest_step``)."""
+    active ones, their current steps otherwise), as an aligned power of two. The neighbours are
+    searched in near[ub[i]:ub[i] + nn[i]], those within either kernel of a = active[i]
+    (``lucy.hydro.forces.near_pairs``). ``dt_floor``: a lower bound of every particle's step or
+    candidate (``shortest_step``)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
         lim = dt_cand[a]
         # no neighbour's step is below dt_floor: within limit_factor of it, nothing limits a
         if limit_factor > 0 and lim > limit_factor * dt_floor:
             r2max = (support * h[a]) ** 2
-            for k in range(span[a, 0], span[a, 1]):
-                b = idx[k]
-                if b == a:
-                    continue
+            for k in range(ub[ia], ub[ia] + nn[ia]):
+                b = near[k]
                 dx = min_image(x[a, 0] - x[b, 0], period[0])
                 dy = min_image(x[a, 1] - x[b, 1], period[1])
                 dz = min_image(x[a, 2] - x[b, 2], period[2])
@@ -116,55 +117,34 @@ def shortest_step(is_active, dt_cand, t0, t1, tick):
     return out.min() if n else np.inf
 
 
-@njit(cache=True, parallel=True)
-def wake_up(
-    touched,
-    is_active,
-    new_len,
-    t0,
-    t1,
-    t_now,
-    limit_factor,
-    s_low,
-    span,
-    idx,
-    x,
-    h,
-    support,
-    period,
-):
+@njit(cache=True)
+def wake_up(touched, active, is_active, ub, near, nn, new_len, t0, t1, t_now, limit_factor):
     """End the step of an inactive particle early (at the next multiple of its new, shorter
     step) when an active neighbour's new step is more than ``limit_factor`` times shorter
-    (Durier & Dalla Vecchia 2012). ``s_low``: limit_factor times the shortest new active step.
-    Returns the number of particles woken."""
-    woken = np.zeros(touched.shape[0], dtype=np.int64)
-    for it in prange(touched.shape[0]):
-        d = touched[it]
-        if t1[d] - t0[d] <= s_low:
-            continue  # within limit_factor of the shortest active step: cannot be woken
-        r2max = (support * h[d]) ** 2
-        smin = np.int64(t1[d] - t0[d])
-        for k in range(span[d, 0], span[d, 1]):
-            c = idx[k]
-            if not is_active[c]:
-                continue
-            dx = min_image(x[d, 0] - x[c, 0], period[0])
-            dy = min_image(x[d, 1] - x[c, 1], period[1])
-            dz = min_image(x[d, 2] - x[c, 2], period[2])
-            # the active neighbour's own kernel may be the larger one: use both
-            r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= r2max and r2 >= (support * h[c]) ** 2:
-                continue
-            smin = min(smin, new_len[c] * limit_factor)
-        if smin < t1[d] - t0[d]:
+    (Durier & Dalla Vecchia 2012). The pairs are those of ``lucy.hydro.forces.near_pairs``
+    (the neighbours within either kernel of each active c: near[ub[i]:ub[i] + nn[i]] for
+    c = active[i]); ``touched`` holds every inactive one. Returns the number woken."""
+    smin = np.empty(t1.shape[0], dtype=np.int64)
+    for d in touched:
+        smin[d] = t1[d] - t0[d]
+    for i in range(active.shape[0]):
+        s_c = new_len[active[i]] * limit_factor
+        for t in range(ub[i], ub[i] + nn[i]):
+            d = near[t]
+            if not is_active[d] and s_c < smin[d]:
+                smin[d] = s_c
+    woken = 0
+    for d in touched:
+        sd = smin[d]
+        if sd < t1[d] - t0[d]:
             s = np.int64(1)
-            while s * 2 <= smin:
+            while s * 2 <= sd:
                 s *= 2
             t_end = (t_now // s + 1) * s
             if t_end < t1[d]:
                 t1[d] = t_end
-                woken[it] = 1
-    return woken.sum()
+                woken += 1
+    return woken
 
 
 @njit(cache=True, parallel=True)

@@ -160,10 +160,15 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, keep_all, is_ac
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
-def signal_maxima(active, q, maxmu, vsmax, span, idx, period, maxlen, support, beta):
-    """maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over the
-    neighbours within either kernel (the inputs of ``lucy.timestepping.signal_speed``; the same
-    values ``forces`` returns); ``maxlen`` >= the longest list."""
+def near_pairs(
+    active, is_active, q, span, idx, period, maxlen, support, beta, ub, near, nn, cnt, maxmu, vsmax
+):
+    """For every active a (= active[i]): its neighbours within either kernel, in list order,
+    to near[ub[i]:ub[i] + nn[i]] (``ub``: offsets of the active lists' lengths, an upper
+    bound), cnt[i] = how many of them are inactive, and the signal maxima maxmu[a] =
+    max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over them (the inputs of
+    ``lucy.timestepping.signal_speed``; the same values ``forces`` returns). ``maxlen`` >= the
+    longest list. The block-step loops then walk these short lists."""
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
@@ -176,10 +181,14 @@ def signal_maxima(active, q, maxmu, vsmax, span, idx, period, maxlen, support, b
             ha = q[a, H]
             ra2 = (support * ha) ** 2
             nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, True, _NO_MASK)
+            base = ub[ia]
             mm = 0.0
             vm = 0.0
+            m = 0
             for t in range(nc):
                 b = bb[t]
+                near[base + t] = b
+                m += 0 if is_active[b] else 1
                 dx = bx[t]
                 dy = by[t]
                 dz = bz[t]
@@ -190,6 +199,8 @@ def signal_maxima(active, q, maxmu, vsmax, span, idx, period, maxlen, support, b
                 mu, vs = _signal(q, b, r2, ha, ra2, vr, beta)
                 mm = max(mm, mu)
                 vm = max(vm, vs)
+            nn[ia] = nc
+            cnt[ia] = m
             maxmu[a] = mm
             vsmax[a] = vm
 
@@ -400,7 +411,7 @@ def forces(
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def forces_block(
-    work,
+    active,
     is_active,
     q,
     t0,
@@ -413,10 +424,12 @@ def forces_block(
     dv_open,
     du_imp,
     du_open,
-    span,
-    idx,
+    ub,
+    near,
+    nn,
+    rec_off,
+    rec,
     period,
-    maxlen,
     kid,
     dim,
     sigma,
@@ -430,32 +443,39 @@ def forces_block(
 ):
     """Pair impulses of a block-timestep event at integer time ``t_now``.
 
-    A pair (c, d) is due when the faster of the two is active (``is_active``); it then gives
-    c the velocity impulse kappa_cd m_d F_cd and d the opposite one, where the pair's
-    leapfrog weight kappa_cd = (tau- + tau+)/2 holds the time since the pair's last event,
+    A pair (c, d) is due when one of the two is active (``is_active``); it then gives c the
+    velocity impulse kappa_cd m_d F_cd and d the opposite one, where the pair's leapfrog
+    weight kappa_cd = (tau- + tau+)/2 holds the time since the pair's last event,
     tau- = t_now - max(t0_c, t0_d), and to its next, tau+ = min(t1_c, t1_d) - t_now (ticks of
     ``tick`` time units; t0/t1 are the current step bounds, t1 already updated for the new step
-    of the active particles). ``dv`` and ``du_imp`` get the impulses of every particle in
-    ``work`` (active ones and their inactive neighbours), ``dv_open``/``du_open`` their opening
-    halves (tau+ / 2), and ``acc``/``du`` the full rates of the active ones."""
-    nwork = work.shape[0]
+    of the active particles). Every due pair is evaluated in the row of an active particle c:
+    ``dv`` and ``du_imp`` get c's impulses, ``dv_open``/``du_open`` their opening halves
+    (tau+ / 2), ``acc``/``du`` its full rates; the impulses of an inactive d (its own pair term,
+    d's side of ``_pair``) go to the records rec[rec_off[i] + j] (dv, du_imp, dv_open, du_open),
+    j counting the inactive entries of c's list of ``near_pairs`` (near, ub, nn), for
+    ``scatter_impulses``."""
+    p0 = period[0]
+    p1 = period[1]
+    p2 = period[2]
+    i0 = 1.0 / p0 if p0 > 0.0 else 0.0
+    i1 = 1.0 / p1 if p1 > 0.0 else 0.0
+    i2 = 1.0 / p2 if p2 > 0.0 else 0.0
+    nact = active.shape[0]
     chunk = 64
-    for ich in prange((nwork + chunk - 1) // chunk):
-        bx = np.empty(maxlen)
-        by = np.empty(maxlen)
-        bz = np.empty(maxlen)
-        bb = np.empty(maxlen, dtype=np.int64)
-        for ic in range(ich * chunk, min(nwork, (ich + 1) * chunk)):
-            c = work[ic]
-            act = is_active[c]
+    for ich in prange((nact + chunk - 1) // chunk):
+        for ic in range(ich * chunk, min(nact, (ich + 1) * chunk)):
+            c = active[ic]
             hc = q[c, H]
             hcinv = q[c, HINV]
             gc = sigma * _ipow(hcinv, dim + 1)
             rc2 = (support * hc) ** 2
-            # the pairs due: within either kernel, with c or d active
-            nd = _near(q, c, rc2, span, idx, period, support, bx, by, bz, bb, act, is_active)
+            base = ub[ic]
+            xc0 = q[c, 0]
+            xc1 = q[c, 1]
+            xc2 = q[c, 2]
             t0c = t0[c]
             t1c = t1[c]
+            j = rec_off[ic]
             ax = 0.0
             ay = 0.0
             az = 0.0
@@ -468,18 +488,23 @@ def forces_block(
             oy = 0.0
             oz = 0.0
             ou = 0.0
-            for t in range(nd):
-                d = bb[t]
-                dx = bx[t]
-                dy = by[t]
-                dz = bz[t]
+            for t in range(nn[ic]):
+                d = near[base + t]
+                # the separation as ``_near`` computed it
+                dx = xc0 - q[d, 0]
+                dx -= p0 * np.rint(dx * i0)
+                dy = xc1 - q[d, 1]
+                dy -= p1 * np.rint(dy * i1)
+                dz = xc2 - q[d, 2]
+                dz -= p2 * np.rint(dz * i2)
+                r2 = dx * dx + dy * dy + dz * dz
                 fr, dup, _, _ = _pair(
                     q,
                     d,
                     dx,
                     dy,
                     dz,
-                    dx * dx + dy * dy + dz * dz,
+                    r2,
                     hc,
                     hcinv,
                     gc,
@@ -505,11 +530,10 @@ def forces_block(
                     alpha_u,
                     evolve_u,
                 )
-                if act:
-                    ax -= fr * dx
-                    ay -= fr * dy
-                    az -= fr * dz
-                    duc += dup
+                ax -= fr * dx
+                ay -= fr * dy
+                az -= fr * dz
+                duc += dup
                 tau_m = t_now - max(t0c, t0[d])
                 tau_p = min(t1c, t1[d]) - t_now
                 half_p = 0.5 * tau_p * tick
@@ -522,11 +546,55 @@ def forces_block(
                 oy -= half_p * fr * dy
                 oz -= half_p * fr * dz
                 ou += half_p * dup
-            if act:
-                acc[c, 0] = ax
-                acc[c, 1] = ay
-                acc[c, 2] = az
-                du[c] = duc if evolve_u else 0.0
+                if not is_active[d]:
+                    # d's side of the pair (separation -dx): its impulse -kappa fr_d (-dx)
+                    hd = q[d, H]
+                    hdinv = q[d, HINV]
+                    frd, dud, _, _ = _pair(
+                        q,
+                        c,
+                        -dx,
+                        -dy,
+                        -dz,
+                        r2,
+                        hd,
+                        hdinv,
+                        sigma * _ipow(hdinv, dim + 1),
+                        (support * hd) ** 2,
+                        q[d, RHO],
+                        q[d, PRES],
+                        q[d, CS],
+                        q[d, UINT],
+                        q[d, ALPHA],
+                        q[d, BAL],
+                        q[d, IOR2],
+                        q[d, 3],
+                        q[d, 4],
+                        q[d, 5],
+                        kid,
+                        dim,
+                        sigma,
+                        support,
+                        gradh,
+                        energy_form,
+                        visc_form,
+                        beta,
+                        alpha_u,
+                        evolve_u,
+                    )
+                    rec[j, 0] = kap * frd * dx
+                    rec[j, 1] = kap * frd * dy
+                    rec[j, 2] = kap * frd * dz
+                    rec[j, 3] = kap * dud
+                    rec[j, 4] = half_p * frd * dx
+                    rec[j, 5] = half_p * frd * dy
+                    rec[j, 6] = half_p * frd * dz
+                    rec[j, 7] = half_p * dud
+                    j += 1
+            acc[c, 0] = ax
+            acc[c, 1] = ay
+            acc[c, 2] = az
+            du[c] = duc if evolve_u else 0.0
             dv[c, 0] = ix
             dv[c, 1] = iy
             dv[c, 2] = iz
@@ -535,3 +603,33 @@ def forces_block(
             dv_open[c, 2] = oz
             du_imp[c] = iu if evolve_u else 0.0
             du_open[c] = ou if evolve_u else 0.0
+
+
+@njit(cache=True)
+def scatter_impulses(
+    touched, is_active, ub, near, nn, rec_off, rec, dv, dv_open, du_imp, du_open, evolve_u
+):
+    """The impulses of the inactive particles ``touched``: the sums of their records from
+    ``forces_block`` (serial, in record order: the result does not depend on the threads)."""
+    for d in touched:
+        for k in range(3):
+            dv[d, k] = 0.0
+            dv_open[d, k] = 0.0
+        du_imp[d] = 0.0
+        du_open[d] = 0.0
+    for i in range(nn.shape[0]):
+        j = rec_off[i]
+        for t in range(ub[i], ub[i] + nn[i]):
+            d = near[t]
+            if is_active[d]:
+                continue
+            dv[d, 0] += rec[j, 0]
+            dv[d, 1] += rec[j, 1]
+            dv[d, 2] += rec[j, 2]
+            dv_open[d, 0] += rec[j, 4]
+            dv_open[d, 1] += rec[j, 5]
+            dv_open[d, 2] += rec[j, 6]
+            if evolve_u:
+                du_imp[d] += rec[j, 3]
+                du_open[d] += rec[j, 7]
+            j += 1
