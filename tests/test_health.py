@@ -88,6 +88,30 @@ def test_nan_in_any_array_is_caught(tmp_path, monkeypatch, cfg):
     assert info.value.exit_code == 3
 
 
+@pytest.mark.parametrize("name,value", [("u", np.nan), ("rho", -1.0), ("v", np.inf)])
+def test_block_steps_check_the_rows_an_event_changed(tmp_path, monkeypatch, cfg, name, value):
+    """With individual timesteps the checks read only the particles the event changed (the
+    active ones and their neighbours); a bad value there is caught and named."""
+    original = Simulation.step
+    seen = {}
+
+    def step(self, dt):
+        original(self, dt)
+        if self.step_count == 3:
+            i = int(self._work[len(self._work) // 2])
+            getattr(self.particles, name)[i] = value
+            seen["id"] = int(self.particles.ids[i])
+
+    monkeypatch.setattr(Simulation, "step", step)
+    sim = Simulation.from_config(
+        str(cfg), overrides=["time.stepping=individual"], outdir=tmp_path / "o"
+    )
+    with pytest.raises(HealthError) as info:
+        sim.run(quiet=True)
+    assert f"particle ID {seen['id']} at t = " in str(info.value)
+    assert info.value.exit_code == 3
+
+
 def test_timestep_collapse(tmp_path, capsys, cfg):
     out = tmp_path / "out"
     code, line = _run(capsys, "run", cfg, "--out", out, "--set", "time.dt_min=0.5", "--quiet")

@@ -43,9 +43,8 @@ class Box:
 
     def wrap(self, x: np.ndarray) -> None:
         """Wrap positions (N, 3) into [lo, lo + size) on periodic axes, in place."""
-        for k in range(self.dim):
-            if self.periodic[k]:
-                _wrap_axis(x, k, float(self.lo[k]), float(self.size[k]))
+        if any(self.periodic[: self.dim]):
+            _wrap(x, self.lo, self.periodic_lengths, self.dim)
 
     def minimum_image(self, dx: np.ndarray) -> np.ndarray:
         """Separation vectors (..., 3) mapped to the nearest periodic image (copy)."""
@@ -57,15 +56,23 @@ class Box:
         return dx
 
 
-@njit(cache=True, parallel=True)
-def _wrap_axis(x, k, lo, size):
+@njit(cache=True, inline="always")
+def _wrap_value(x, lo, size):
     # y = (x - lo) mod size, as numpy's floor-mod (fmod, then shifted to the sign of size);
     # a result of exactly size (tiny negative y) becomes 0
+    y = x - lo
+    r = y if 0.0 <= y < size else np.fmod(y, size)
+    if r != 0.0 and r < 0.0:
+        r += size
+    if r >= size:
+        r -= size
+    return r + lo
+
+
+@njit(cache=True, parallel=True)
+def _wrap(x, lo, period, dim):
+    # every periodic axis (period > 0) of every particle, in one pass
     for a in prange(x.shape[0]):
-        y = x[a, k] - lo
-        r = y if 0.0 <= y < size else np.fmod(y, size)
-        if r != 0.0 and r < 0.0:
-            r += size
-        if r >= size:
-            r -= size
-        x[a, k] = r + lo
+        for k in range(dim):
+            if period[k] > 0.0:
+                x[a, k] = _wrap_value(x[a, k], lo[k], period[k])

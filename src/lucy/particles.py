@@ -106,8 +106,7 @@ class Particles:
     def permute(self, order: np.ndarray) -> None:
         """Reorder every per-particle array by ``order`` (a permutation), in place."""
         for name in self.array_names():
-            arr = getattr(self, name)
-            setattr(self, name, np.ascontiguousarray(arr[order]))
+            setattr(self, name, permuted(getattr(self, name), order))
 
     def copy(self) -> Particles:
         kw = {name: getattr(self, name).copy() for name in self.array_names()}
@@ -126,6 +125,24 @@ class Particles:
     def totals(self) -> np.ndarray:
         """(kinetic energy, thermal energy, px, py, pz) in one pass."""
         return _sums(self.m, self.v, self.u)
+
+
+def permuted(arr: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """arr[order] (rows), contiguous; a parallel gather for the arrays of many particles."""
+    if arr.ndim == 0 or len(arr) < 4096 or not arr.flags.c_contiguous:
+        return np.ascontiguousarray(arr[order])
+    flat = arr.reshape(len(arr), -1)
+    out = np.empty_like(flat)
+    _gather_rows(flat, order, out)
+    return out.reshape(arr.shape)
+
+
+@njit(cache=True, parallel=True)
+def _gather_rows(src, order, out):
+    for i in prange(order.shape[0]):
+        j = order[i]
+        for k in range(src.shape[1]):
+            out[i, k] = src[j, k]
 
 
 def _vec(a, n: int) -> np.ndarray:

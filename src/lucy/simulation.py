@@ -27,7 +27,7 @@ from .errors import HealthError, InputError, Interrupted, OutputError
 from .hydro import density as dens
 from .hydro import forces as frc
 from .hydro.viscosity import balsara_factors, cullen_dehnen, morris_monaghan
-from .particles import Particles
+from .particles import Particles, permuted
 from .physics import SWITCH_CD, SWITCH_MM, SWITCH_NONE, Physics
 
 ENERGY_HEADER = ["time", "step", "dt", "e_kin", "e_therm", "e_total", "px", "py", "pz"]
@@ -88,6 +88,7 @@ class Simulation:
         self.balsara = np.ones(particles.n)
         self._flag = np.zeros(particles.n, dtype=np.int8)
         self._pack: np.ndarray | None = None  # per-particle rows for the force loop
+        self._work: np.ndarray | None = None  # the rows the last block event changed
         self._initialised = False
         p = particles
         ph = self.physics
@@ -239,8 +240,8 @@ class Simulation:
     def _permute(self, order: np.ndarray) -> None:
         self.particles.permute(order)
         for k, arr in self.aux.items():
-            self.aux[k] = np.ascontiguousarray(arr[order])
-        self.balsara = self.balsara[order]
+            self.aux[k] = permuted(arr, order)
+        self.balsara = permuted(self.balsara, order)
         if "is_active" in self.aux:
             self.active = np.flatnonzero(self.aux["is_active"]).astype(np.int64)
 
@@ -587,6 +588,7 @@ class Simulation:
         nl = self.nlist
         t_now = self._t_now
         work = np.concatenate([active, touched])
+        self._work = work
         q = self._pack_particles(work)
         # the neighbours within either kernel of each active particle (its pairs this event,
         # with the inactive ones too: d's lists are not needed) and the signal maxima
@@ -832,7 +834,7 @@ class Simulation:
             "pz": float(mom[2]),
         }
 
-    def check_health(self, dt: float | None = None) -> None:
+    def check_health(self, dt: float | None = None, rows: np.ndarray | None = None) -> None:
         """Stop (:class:`HealthError`, exit 3) when the state is unphysical.
 
         Checks (numpy reductions over the arrays, once per step): NaN/inf in any float array of
@@ -840,8 +842,14 @@ class Simulation:
         ``h_max``, a particle outside ``[box] open_extent`` on an open axis and, with ``dt``,
         a timestep below ``[time] dt_min`` (default 1e-12 t_end). The error names the
         ParticleIDs, the quantity and the time; its ``indices`` attribute holds the offending
-        particles (in memory order)."""
+        particles (in memory order). ``rows``: check only these particles' values (those a
+        block event changed; the positions of the others drift with their finite velocities),
+        except for the open-box extent, which is checked for every particle."""
         p = self.particles
+
+        def sel(arr: np.ndarray) -> np.ndarray:
+            return arr if rows is None else arr[rows]
+
         arrays = [
             (name, getattr(p, name)) for name in p.array_names() if name not in self.HEALTH_EXEMPT
         ]
@@ -850,7 +858,7 @@ class Simulation:
             if arr.dtype.kind != "f" or arr.size == 0:
                 continue
             with np.errstate(all="ignore"):
-                total = float(np.add.reduce(arr, axis=None))
+                total = float(np.add.reduce(sel(arr), axis=None))
             if math.isfinite(total):
                 continue
             bad = ~np.isfinite(arr)
@@ -858,15 +866,15 @@ class Simulation:
                 bad = bad.any(axis=1)
             if bad.any():  # else: a finite sum that overflowed
                 raise self._health_error(f"non-finite {name}", bad)
-        if p.n and float(p.u.min()) < 0.0:
+        if p.n and float(sel(p.u).min(initial=np.inf)) < 0.0:
             raise self._health_error("negative internal energy u", p.u < 0.0, p.u)
-        if p.n and float(p.rho.min()) <= 0.0 and self._initialised:
+        if p.n and float(sel(p.rho).min(initial=np.inf)) <= 0.0 and self._initialised:
             raise self._health_error("non-positive density rho", p.rho <= 0.0, p.rho)
         hy = self.config.hydro
-        if p.n and hy.h_min > 0.0 and float(p.h.min()) < hy.h_min:
+        if p.n and hy.h_min > 0.0 and float(sel(p.h).min(initial=np.inf)) < hy.h_min:
             what = f"smoothing length below [hydro] h_min = {hy.h_min:.4g}: h"
             raise self._health_error(what, p.h < hy.h_min, p.h)
-        if p.n and math.isfinite(hy.h_max) and float(p.h.max()) > hy.h_max:
+        if p.n and math.isfinite(hy.h_max) and float(sel(p.h).max(initial=-np.inf)) > hy.h_max:
             what = f"smoothing length above [hydro] h_max = {hy.h_max:.4g}: h"
             raise self._health_error(what, p.h > hy.h_max, p.h)
         f = self.config.box.open_extent
@@ -1075,7 +1083,8 @@ class Simulation:
                         self.step(dt)
                         if land:
                             self.time = float(t_next)
-                        self.check_health()
+                        # block steps: the rows the event changed
+                        self.check_health(rows=self._work if self.individual else None)
                         if self.step_count % every == 0 or land:
                             with _writing(energy_path):
                                 log.write(self._energy_row(dt, self.energies()))
