@@ -46,6 +46,10 @@ class Box:
         if any(self.periodic[: self.dim]):
             _wrap(x, self.lo, self.periodic_lengths, self.dim)
 
+    def drift(self, x: np.ndarray, v: np.ndarray, dt: float) -> None:
+        """x += dt v, wrapped into the box on periodic axes, in place (one pass)."""
+        _drift_wrap(x, v, dt, self.lo, self.periodic_lengths, self.dim)
+
     def minimum_image(self, dx: np.ndarray) -> np.ndarray:
         """Separation vectors (..., 3) mapped to the nearest periodic image (copy)."""
         dx = np.array(dx, dtype=np.float64)
@@ -76,3 +80,13 @@ def _wrap(x, lo, period, dim):
         for k in range(dim):
             if period[k] > 0.0:
                 x[a, k] = _wrap_value(x[a, k], lo[k], period[k])
+
+
+@njit(cache=True, parallel=True)
+def _drift_wrap(x, v, dt, lo, period, dim):
+    for a in prange(x.shape[0]):
+        for k in range(3):
+            y = x[a, k] + dt * v[a, k]
+            if k < dim and period[k] > 0.0:
+                y = _wrap_value(y, lo[k], period[k])
+            x[a, k] = y

@@ -137,6 +137,27 @@ def permuted(arr: np.ndarray, order: np.ndarray) -> np.ndarray:
     return out.reshape(arr.shape)
 
 
+def row_stats(arr: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
+    """(sum, min, max) of the values of the rows ``rows`` of a float array (N, ...); the sum is
+    not finite when one of them is not."""
+    flat = np.ascontiguousarray(arr).reshape(len(arr), -1)
+    return _row_stats(flat, rows)
+
+
+@njit(cache=True)
+def _row_stats(flat, rows):
+    s = 0.0
+    lo = np.inf
+    hi = -np.inf
+    for i in rows:
+        for k in range(flat.shape[1]):
+            x = flat[i, k]
+            s += x
+            lo = min(lo, x)
+            hi = max(hi, x)
+    return s, lo, hi
+
+
 @njit(cache=True, parallel=True)
 def _gather_rows(src, order, out):
     for i in prange(order.shape[0]):

@@ -27,7 +27,7 @@ from .errors import HealthError, InputError, Interrupted, OutputError
 from .hydro import density as dens
 from .hydro import forces as frc
 from .hydro.viscosity import balsara_factors, cullen_dehnen, morris_monaghan
-from .particles import Particles, permuted
+from .particles import Particles, permuted, row_stats
 from .physics import SWITCH_CD, SWITCH_MM, SWITCH_NONE, Physics
 
 ENERGY_HEADER = ["time", "step", "dt", "e_kin", "e_therm", "e_total", "px", "py", "pz"]
@@ -595,6 +595,7 @@ class Simulation:
         ub = np.zeros(len(active) + 1, dtype=np.int64)
         np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
         near = np.empty(int(ub[-1]), dtype=np.int64)
+        cross = np.empty(int(ub[-1]), dtype=np.int64)
         nn = np.empty(len(active), dtype=np.int64)
         cnt = np.empty(len(active), dtype=np.int64)
         frc.near_pairs(
@@ -610,6 +611,7 @@ class Simulation:
             ub,
             near,
             nn,
+            cross,
             cnt,
             p.maxmu,
             p.vsmax,
@@ -645,10 +647,9 @@ class Simulation:
                 ts.wake_up(
                     touched,
                     active,
-                    A["is_active"],
                     ub,
-                    near,
-                    nn,
+                    cross,
+                    cnt,
                     A["new_len"],
                     A["t0"],
                     A["t1"],
@@ -681,10 +682,9 @@ class Simulation:
         )
         frc.scatter_impulses(
             touched,
-            A["is_active"],
             ub,
-            near,
-            nn,
+            cross,
+            cnt,
             rec_off,
             rec,
             A["dv"],
@@ -730,8 +730,7 @@ class Simulation:
         p = self.particles
         A = self.aux
         t_next = np.int64(A["t1"].min())
-        ts.drift(p.x, A["v_half"], (t_next - self._t_now) * self._tick)
-        self.box.wrap(p.x)
+        self.box.drift(p.x, A["v_half"], (t_next - self._t_now) * self._tick)
         self._t_now = int(t_next)
         self.time = float(t_next) * self._tick
         np.equal(A["t1"], t_next, out=A["is_active"])
@@ -847,8 +846,12 @@ class Simulation:
         except for the open-box extent, which is checked for every particle."""
         p = self.particles
 
-        def sel(arr: np.ndarray) -> np.ndarray:
-            return arr if rows is None else arr[rows]
+        def stats(arr: np.ndarray) -> tuple[float, float, float]:
+            # (sum, min, max) over the checked rows
+            if rows is not None:
+                return row_stats(arr, rows)
+            with np.errstate(all="ignore"):
+                return float(np.add.reduce(arr, axis=None)), float(arr.min()), float(arr.max())
 
         arrays = [
             (name, getattr(p, name)) for name in p.array_names() if name not in self.HEALTH_EXEMPT
@@ -857,8 +860,11 @@ class Simulation:
         for name, arr in arrays:
             if arr.dtype.kind != "f" or arr.size == 0:
                 continue
-            with np.errstate(all="ignore"):
-                total = float(np.add.reduce(sel(arr), axis=None))
+            if rows is not None:
+                total = row_stats(arr, rows)[0]
+            else:
+                with np.errstate(all="ignore"):
+                    total = float(np.add.reduce(arr, axis=None))
             if math.isfinite(total):
                 continue
             bad = ~np.isfinite(arr)
@@ -866,15 +872,15 @@ class Simulation:
                 bad = bad.any(axis=1)
             if bad.any():  # else: a finite sum that overflowed
                 raise self._health_error(f"non-finite {name}", bad)
-        if p.n and float(sel(p.u).min(initial=np.inf)) < 0.0:
+        if p.n and stats(p.u)[1] < 0.0:
             raise self._health_error("negative internal energy u", p.u < 0.0, p.u)
-        if p.n and float(sel(p.rho).min(initial=np.inf)) <= 0.0 and self._initialised:
+        if p.n and stats(p.rho)[1] <= 0.0 and self._initialised:
             raise self._health_error("non-positive density rho", p.rho <= 0.0, p.rho)
         hy = self.config.hydro
-        if p.n and hy.h_min > 0.0 and float(sel(p.h).min(initial=np.inf)) < hy.h_min:
+        if p.n and hy.h_min > 0.0 and stats(p.h)[1] < hy.h_min:
             what = f"smoothing length below [hydro] h_min = {hy.h_min:.4g}: h"
             raise self._health_error(what, p.h < hy.h_min, p.h)
-        if p.n and math.isfinite(hy.h_max) and float(sel(p.h).max(initial=-np.inf)) > hy.h_max:
+        if p.n and math.isfinite(hy.h_max) and stats(p.h)[2] > hy.h_max:
             what = f"smoothing length above [hydro] h_max = {hy.h_max:.4g}: h"
             raise self._health_error(what, p.h > hy.h_max, p.h)
         f = self.config.box.open_extent

@@ -118,20 +118,20 @@ def shortest_step(is_active, dt_cand, t0, t1, tick):
 
 
 @njit(cache=True)
-def wake_up(touched, active, is_active, ub, near, nn, new_len, t0, t1, t_now, limit_factor):
+def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_factor):
     """End the step of an inactive particle early (at the next multiple of its new, shorter
     step) when an active neighbour's new step is more than ``limit_factor`` times shorter
     (Durier & Dalla Vecchia 2012). The pairs are those of ``lucy.hydro.forces.near_pairs``
-    (the neighbours within either kernel of each active c: near[ub[i]:ub[i] + nn[i]] for
-    c = active[i]); ``touched`` holds every inactive one. Returns the number woken."""
+    (the inactive neighbours within either kernel of each active c: cross[ub[i]:ub[i] +
+    cnt[i]] for c = active[i]); ``touched`` holds every such one. Returns the number woken."""
     smin = np.empty(t1.shape[0], dtype=np.int64)
     for d in touched:
         smin[d] = t1[d] - t0[d]
     for i in range(active.shape[0]):
         s_c = new_len[active[i]] * limit_factor
-        for t in range(ub[i], ub[i] + nn[i]):
-            d = near[t]
-            if not is_active[d] and s_c < smin[d]:
+        for t in range(ub[i], ub[i] + cnt[i]):
+            d = cross[t]
+            if s_c < smin[d]:
                 smin[d] = s_c
     woken = 0
     for d in touched:
@@ -184,15 +184,6 @@ def drift_state(work, rho_eval, h_eval, divv_eval, elapsed, dim, rho, h):
         g = min(max(elapsed[i] * divv_eval[i], -0.5), 0.5)
         rho[i] = rho_eval[i] * math.exp(-g)
         h[i] = h_eval[i] * math.exp(g / dim)
-
-
-@njit(cache=True, parallel=True)
-def drift(x, v, dt):
-    """x += dt v for every particle."""
-    for i in prange(x.shape[0]):
-        x[i, 0] += dt * v[i, 0]
-        x[i, 1] += dt * v[i, 1]
-        x[i, 2] += dt * v[i, 2]
 
 
 @njit(cache=True, parallel=True)

@@ -161,14 +161,29 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, keep_all, is_ac
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def near_pairs(
-    active, is_active, q, span, idx, period, maxlen, support, beta, ub, near, nn, cnt, maxmu, vsmax
+    active,
+    is_active,
+    q,
+    span,
+    idx,
+    period,
+    maxlen,
+    support,
+    beta,
+    ub,
+    near,
+    nn,
+    cross,
+    cnt,
+    maxmu,
+    vsmax,
 ):
     """For every active a (= active[i]): its neighbours within either kernel, in list order,
     to near[ub[i]:ub[i] + nn[i]] (``ub``: offsets of the active lists' lengths, an upper
-    bound), cnt[i] = how many of them are inactive, and the signal maxima maxmu[a] =
-    max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over them (the inputs of
-    ``lucy.timestepping.signal_speed``; the same values ``forces`` returns). ``maxlen`` >= the
-    longest list. The block-step loops then walk these short lists."""
+    bound), the inactive ones of them to cross[ub[i]:ub[i] + cnt[i]], and the signal maxima
+    maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over them
+    (the inputs of ``lucy.timestepping.signal_speed``; the same values ``forces`` returns).
+    ``maxlen`` >= the longest list. The block-step loops then walk these short lists."""
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
@@ -188,6 +203,7 @@ def near_pairs(
             for t in range(nc):
                 b = bb[t]
                 near[base + t] = b
+                cross[base + m] = b
                 m += 0 if is_active[b] else 1
                 dx = bx[t]
                 dy = by[t]
@@ -452,8 +468,8 @@ def forces_block(
     ``dv`` and ``du_imp`` get c's impulses, ``dv_open``/``du_open`` their opening halves
     (tau+ / 2), ``acc``/``du`` its full rates; the impulses of an inactive d (its own pair term,
     d's side of ``_pair``) go to the records rec[rec_off[i] + j] (dv, du_imp, dv_open, du_open),
-    j counting the inactive entries of c's list of ``near_pairs`` (near, ub, nn), for
-    ``scatter_impulses``."""
+    j counting the inactive entries of c's list of ``near_pairs`` (near, ub, nn; in the order
+    of its ``cross``), for ``scatter_impulses``."""
     p0 = period[0]
     p1 = period[1]
     p2 = period[2]
@@ -606,23 +622,22 @@ def forces_block(
 
 
 @njit(cache=True)
-def scatter_impulses(
-    touched, is_active, ub, near, nn, rec_off, rec, dv, dv_open, du_imp, du_open, evolve_u
-):
+def scatter_impulses(touched, ub, cross, cnt, rec_off, rec, dv, dv_open, du_imp, du_open, evolve_u):
     """The impulses of the inactive particles ``touched``: the sums of their records from
-    ``forces_block`` (serial, in record order: the result does not depend on the threads)."""
+    ``forces_block`` (the record rec_off[i] + m is that of cross[ub[i] + m]; serial, in record
+    order: the result does not depend on the threads)."""
     for d in touched:
         for k in range(3):
             dv[d, k] = 0.0
             dv_open[d, k] = 0.0
         du_imp[d] = 0.0
         du_open[d] = 0.0
-    for i in range(nn.shape[0]):
-        j = rec_off[i]
-        for t in range(ub[i], ub[i] + nn[i]):
-            d = near[t]
-            if is_active[d]:
-                continue
+    for i in range(cnt.shape[0]):
+        j0 = rec_off[i]
+        base = ub[i]
+        for m in range(cnt[i]):
+            d = cross[base + m]
+            j = j0 + m
             dv[d, 0] += rec[j, 0]
             dv[d, 1] += rec[j, 1]
             dv[d, 2] += rec[j, 2]
@@ -632,4 +647,3 @@ def scatter_impulses(
             if evolve_u:
                 du_imp[d] += rec[j, 3]
                 du_open[d] += rec[j, 7]
-            j += 1
