@@ -263,12 +263,14 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
 
 
 def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
-    """Make the lists of the particles ``parts`` not made yet (as of the build), with those of
-    every particle sharing their cells; returns how many lists were made."""
+    """Make the lists of the particles ``parts`` not made yet (as of the build); returns how
+    many lists were made. Cell by cell: the candidates of a cell serve every list made in it."""
     need = parts[~nl.built[parts]]
     if len(need) == 0:
         return 0
     ncells = len(nl.cell_start) - 1
+    want = np.zeros(nl.n, dtype=np.bool_)
+    want[need] = True
     if len(need) == nl.n:  # every list (the particles are in cell order)
         cells = np.arange(ncells, dtype=np.int64)
         members = np.arange(nl.n, dtype=np.int64)
@@ -278,6 +280,7 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
             need, nl.x0, nl.grid_lo, nl.grid_width, nl.grid_ncell, nl.cell_rank, built_cell
         )
         members = _members(cells, nl.cell_start)
+        members = members[want[members]]  # in cell order
     lin_of_rank = np.empty_like(nl.cell_rank)
     lin_of_rank[nl.cell_rank] = np.arange(len(nl.cell_rank))
     args = (
@@ -293,6 +296,7 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         nl.cell_rank,
         nl.cell_reach,
         nl.cell_rmax,
+        want,
     )
     counts = np.zeros(nl.n, dtype=np.int64)
     _lazy_cells(*args, counts, nl.span, np.zeros(1, INDEX), False)
@@ -391,12 +395,13 @@ def _lazy_cells(
     rank,
     reach,
     rmax_cell,
+    want,
     counts,
     span,
     out,
     fill,
 ):
-    # For every particle a of the cells ``cells`` (Morton ranks): counts[a] = #b with
+    # For every particle a with want[a] of the cells ``cells`` (Morton ranks): counts[a] = #b with
     # |x0_a - x0_b| < max(R_a, R_b) (fill=False); with fill, write them to out[span[a, 0]:].
     # Cell by cell: the candidates (the particles of every cell within the largest radius of
     # the cell or of any cell reaching into it, less the cells that no radius of either side
@@ -477,6 +482,8 @@ def _lazy_cells(
         rr = np.empty(nc if fill else 0)
         buf = np.empty(nc + 1 if fill else 0, dtype=np.int64)
         for a in range(s, e):
+            if not want[a]:
+                continue
             xa0 = x0[a, 0]
             xa1 = x0[a, 1]
             xa2 = x0[a, 2]

@@ -300,14 +300,17 @@ class Simulation:
         d = nb.drifts(self.particles.x, nl.x0, nl.period)
         return d, float(d.max()) if len(d) else 0.0
 
-    def ensure_neighbours(self) -> None:
-        """Rebuild the lists unless they still cover every particle's support."""
+    def ensure_neighbours(self) -> tuple[np.ndarray, float]:
+        """Rebuild the lists unless they still cover every particle's support; returns every
+        particle's drift since the build and the largest."""
         if self.nlist is None or self.nlist.n != self.particles.n:
             self.rebuild_neighbours()
-            return
+            return self._drifts()
         d, dmax = self._drifts()
         if not nb.lists_valid(self.particles.h, self.physics.support, self.nlist.radius, d, dmax):
             self.rebuild_neighbours()
+            return self._drifts()
+        return d, dmax
 
     # -- derivatives ----------------------------------------------------------------------
     def compute_density(
@@ -323,10 +326,9 @@ class Simulation:
         full = (ph.balsara or ph.alpha_switch == SWITCH_CD) if curl is None else curl
         n_builds = self.n_rebuilds
         for _ in range(12):
-            self.ensure_neighbours()
+            d, dmax = self.ensure_neighbours()
             self._lists_of(self.active)
             nl = self.nlist
-            d, dmax = self._drifts()
             hmax = (nl.radius - d - dmax) / ph.support
             # the sign-weighted sum (Cullen & Dehnen 2010, eq. 17) serves only their switch
             sgn = np.sign(p.divv_prev) if ph.alpha_switch == SWITCH_CD else p.m
