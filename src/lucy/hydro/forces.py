@@ -255,13 +255,14 @@ def _pair(
     evolve_u,
 ):
     """Pair term of particle a (its scalars passed in) with neighbour b at separation dx:
-    (fr, dua, mu, vs) such that a_a += -fr (dx, dy, dz) and du_a/dt += dua, with the signal
-    terms of ``_signal`` (mu from the Monaghan-Gingold viscosity only); zeros outside both
-    kernels."""
+    (fr, dua, mu, vs, f, dub) such that a_a += -fr (dx, dy, dz) and du_a/dt += dua, with the
+    signal terms of ``_signal`` (mu from the Monaghan-Gingold viscosity only), and b's side of
+    the same pair: a_b += m_a f (dx, dy, dz), du_b/dt += m_a dub (fr = m_b f); zeros outside
+    both kernels. (A caller that takes only a's side leaves b's to dead-code elimination.)"""
     hb = q[b, H]
     rb2 = (support * hb) ** 2
     if r2 >= ra2 and r2 >= rb2:
-        return 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     rinv = 1.0 / math.sqrt(r2)
     r = r2 * rinv
     # kernel slopes dW/dr with h_a and h_b (<= 0)
@@ -289,8 +290,10 @@ def _pair(
         f = (pra + prb) * dwbar
     if energy_form == ENERGY_BENZ:
         dua = mb * pra * vr * (dwa if gradh else dwbar)
+        dub = prb * vr * (dwb if gradh else dwbar)
     else:
         dua = 0.5 * mb * f * vr
+        dub = 0.5 * f * vr
     # artificial viscosity
     mu = 0.0
     if visc_form == VISC_MG83:
@@ -309,6 +312,7 @@ def _pair(
         pi *= 0.5 * (fa + q[b, BAL])
         f += pi * dwbar
         dua += 0.5 * mb * pi * vr * dwbar
+        dub += 0.5 * pi * vr * dwbar
     elif vr < 0.0:
         vsa = alpa * fa * ca - beta * vr
         vsb = q[b, ALPHA] * q[b, BAL] * q[b, CS] - beta * vr
@@ -317,15 +321,20 @@ def _pair(
         if gradh:
             f += qfa * dwa + qfb * dwb
             dua += mb * qfa * vr * dwa
+            dub += qfb * vr * dwb
         else:
             f += (qfa + qfb) * dwbar
             dua += mb * qfa * vr * dwbar
+            dub += qfb * vr * dwbar
     # artificial conductivity
     if alpha_u > 0.0 and evolve_u:
         rhobar = 0.5 * (rhoa + rhob)
         vsu = math.sqrt(abs(Pa - Pb) / rhobar)
-        dua += mb * alpha_u * vsu * (ua - q[b, UINT]) * dwbar / rhobar
-    return mb * f * rinv, dua, mu, q[b, CS] - beta * min(vr, 0.0)
+        cond = alpha_u * vsu * (ua - q[b, UINT]) * dwbar / rhobar
+        dua += mb * cond
+        dub -= cond
+    fr = f * rinv
+    return mb * fr, dua, mu, q[b, CS] - beta * min(vr, 0.0), fr, dub
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -379,7 +388,7 @@ def forces(
                 dx = bx[t]
                 dy = by[t]
                 dz = bz[t]
-                fr, dup, mu, vs = _pair(
+                fr, dup, mu, vs, _, _ = _pair(
                     q,
                     bb[t],
                     dx,
@@ -514,7 +523,7 @@ def forces_block(
                 dz = xc2 - q[d, 2]
                 dz -= p2 * np.rint(dz * i2)
                 r2 = dx * dx + dy * dy + dz * dz
-                fr, dup, _, _ = _pair(
+                fr, dup, _, _, fab, dub = _pair(
                     q,
                     d,
                     dx,
@@ -563,41 +572,10 @@ def forces_block(
                 oz -= half_p * fr * dz
                 ou += half_p * dup
                 if not is_active[d]:
-                    # d's side of the pair (separation -dx): its impulse -kappa fr_d (-dx)
-                    hd = q[d, H]
-                    hdinv = q[d, HINV]
-                    frd, dud, _, _ = _pair(
-                        q,
-                        c,
-                        -dx,
-                        -dy,
-                        -dz,
-                        r2,
-                        hd,
-                        hdinv,
-                        sigma * _ipow(hdinv, dim + 1),
-                        (support * hd) ** 2,
-                        q[d, RHO],
-                        q[d, PRES],
-                        q[d, CS],
-                        q[d, UINT],
-                        q[d, ALPHA],
-                        q[d, BAL],
-                        q[d, IOR2],
-                        q[d, 3],
-                        q[d, 4],
-                        q[d, 5],
-                        kid,
-                        dim,
-                        sigma,
-                        support,
-                        gradh,
-                        energy_form,
-                        visc_form,
-                        beta,
-                        alpha_u,
-                        evolve_u,
-                    )
+                    # d's side of the pair: its impulse kappa m_c f (dx, dy, dz)
+                    mc = q[c, MASS]
+                    frd = mc * fab
+                    dud = mc * dub
                     rec[j, 0] = kap * frd * dx
                     rec[j, 1] = kap * frd * dy
                     rec[j, 2] = kap * frd * dz
