@@ -144,18 +144,29 @@ def row_stats(arr: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
     return _row_stats(flat, rows)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _row_stats(flat, rows):
-    s = 0.0
-    lo = np.inf
-    hi = -np.inf
-    for i in rows:
-        for k in range(flat.shape[1]):
-            x = flat[i, k]
-            s += x
-            lo = min(lo, x)
-            hi = max(hi, x)
-    return s, lo, hi
+    # per-chunk partial sums, minima and maxima (fixed chunks: the same sum for any thread count)
+    chunk = 2048
+    nch = (rows.shape[0] + chunk - 1) // chunk
+    ps = np.zeros(nch)
+    plo = np.full(nch, np.inf)
+    phi = np.full(nch, -np.inf)
+    for c in prange(nch):
+        s = 0.0
+        lo = np.inf
+        hi = -np.inf
+        for ii in range(c * chunk, min(rows.shape[0], (c + 1) * chunk)):
+            i = rows[ii]
+            for k in range(flat.shape[1]):
+                x = flat[i, k]
+                s += x
+                lo = min(lo, x)
+                hi = max(hi, x)
+        ps[c] = s
+        plo[c] = lo
+        phi[c] = hi
+    return ps.sum(), plo.min() if nch else np.inf, phi.max() if nch else -np.inf
 
 
 @njit(cache=True, parallel=True)

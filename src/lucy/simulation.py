@@ -695,15 +695,22 @@ class Simulation:
             A["du_open"],
             ph.evolve_u,
         )
-        A["v_half"][work] += A["dv"][work]
-        A["u_half"][work] += A["du_imp"][work]
-        # synchronised state of the active particles at t_now: the half-step state less the
-        # opening half-impulses (the others keep their predicted state)
-        p.v[active] = A["v_half"][active] - A["dv_open"][active]
-        p.u[active] = A["u_half"][active] - A["du_open"][active]
-        A["v_sync0"][active] = p.v[active]
-        A["u_sync0"][active] = p.u[active]
-        A["t0"][active] = t_now
+        ts.apply_impulses(
+            work,
+            A["is_active"],
+            A["dv"],
+            A["du_imp"],
+            A["dv_open"],
+            A["du_open"],
+            A["v_half"],
+            A["u_half"],
+            p.v,
+            p.u,
+            A["v_sync0"],
+            A["u_sync0"],
+            A["t0"],
+            t_now,
+        )
 
     def _predict_block(self, work: np.ndarray, elapsed: np.ndarray) -> None:
         """Predicted v, u and drifted rho, h of the particles in ``work`` at the current event."""

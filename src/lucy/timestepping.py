@@ -160,6 +160,28 @@ def mark_touched(active, is_active, span, idx, flag):
 
 
 @njit(cache=True, parallel=True)
+def apply_impulses(
+    work, is_active, dv, du_imp, dv_open, du_open, v_half, u_half, v, u, v_sync0, u_sync0, t0, t_now
+):
+    """The impulses of a block event: v_half += dv, u_half += du_imp for every particle in
+    ``work``; the active ones also get their synchronised state at t_now (the half-step state
+    less the opening half-impulses; the others keep their predicted state), which becomes the
+    start of their new step."""
+    for iw in prange(work.shape[0]):
+        i = work[iw]
+        for k in range(3):
+            v_half[i, k] += dv[i, k]
+        u_half[i] += du_imp[i]
+        if is_active[i]:
+            for k in range(3):
+                v[i, k] = v_half[i, k] - dv_open[i, k]
+                v_sync0[i, k] = v[i, k]
+            u[i] = u_half[i] - du_open[i]
+            u_sync0[i] = u[i]
+            t0[i] = t_now
+
+
+@njit(cache=True, parallel=True)
 def predict(work, v, u, a, du, t0, t_now, tick, v_out, u_out):
     """State at t_now from the synchronised state v, u at the start t0 of each particle's step:
     v + (t_now - t0) a (the kick-drift-kick predictor v^(n+1/2) + dt/2 a^n at a step's end).
