@@ -202,6 +202,23 @@ def test_state_dict_round_trip_is_complete(tmp_path):
     assert back.outdir == tmp_path
 
 
+def test_block_step_state_without_the_div_v_rate_resumes(tmp_path):
+    """A block-step state saved before aux/ddivv_eval existed loads with a zero rate (the next
+    prediction of h first order) and the run goes on."""
+    cfg = _config(tmp_path)
+    over = ["time.max_steps=9", "time.stepping=individual"]
+    sim = Simulation.from_config(str(cfg), outdir=tmp_path / "a", overrides=over)
+    sim.run(quiet=True)
+    state = sim.state_dict()
+    assert np.any(state.pop("aux/ddivv_eval") != 0.0)
+    back = Simulation.from_config(str(cfg), outdir=tmp_path / "b", overrides=over)
+    back.load_state_dict(state)
+    assert np.array_equal(back.aux["ddivv_eval"], np.zeros(back.particles.n))
+    for _ in range(5):
+        back.step(back.timestep())
+    assert np.all(np.isfinite(back.particles.h))
+
+
 def test_sigint_checkpoints_and_second_signal_stops_at_once(tmp_path, capsys, monkeypatch):
     cfg = _config(tmp_path, every=0)
     out = tmp_path / "out"

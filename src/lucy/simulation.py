@@ -227,6 +227,9 @@ class Simulation:
                 box[name] = value
             else:
                 raise KeyError(f"unknown state entry {key!r}")
+        if "divv_eval" in aux and "ddivv_eval" not in aux:
+            # a checkpoint from before the second-order prediction: first order at first
+            aux["ddivv_eval"] = np.zeros(len(aux["divv_eval"]))
         self.aux = aux
         self.nlist = nb.NeighbourList(**nl) if nl else None
         if box:
@@ -578,6 +581,7 @@ class Simulation:
         A["rho_eval"] = p.rho.copy()
         A["h_eval"] = p.h.copy()
         A["divv_eval"] = p.divv.copy()
+        A["ddivv_eval"] = np.zeros(n)
         self.active = np.arange(n, dtype=np.int64)
         self._block_kicks(self.active, np.zeros(0, dtype=np.int64))
 
@@ -720,7 +724,15 @@ class Simulation:
             work, A["v_sync0"], A["u_sync0"], p.a, p.du, A["t0"], self._t_now, self._tick, p.v, p.u
         )
         ts.drift_state(
-            work, A["rho_eval"], A["h_eval"], A["divv_eval"], elapsed, self.physics.dim, p.rho, p.h
+            work,
+            A["rho_eval"],
+            A["h_eval"],
+            A["divv_eval"],
+            A["ddivv_eval"],
+            elapsed,
+            self.physics.dim,
+            p.rho,
+            p.h,
         )
 
     def _touched(self) -> np.ndarray:
@@ -763,6 +775,12 @@ class Simulation:
         act = self.active
         A["rho_eval"][act] = p.rho[act]
         A["h_eval"][act] = p.h[act]
+        # d(div v)/dt between this evaluation and the last (for the next prediction)
+        el = elapsed[act]
+        has = el > 0.0
+        A["ddivv_eval"][act] = np.where(
+            has, (p.divv[act] - A["divv_eval"][act]) / np.where(has, el, 1.0), 0.0
+        )
         A["divv_eval"][act] = p.divv[act]
         # pressure of the inactive neighbours from their predicted u
         eos_mod.eos(touched, p.rho, p.u, p.P, p.cs, ph.eos_kind, ph.gamma, ph.c_iso)

@@ -197,13 +197,17 @@ def predict(work, v, u, a, du, t0, t_now, tick, v_out, u_out):
 
 
 @njit(cache=True, parallel=True)
-def drift_state(work, rho_eval, h_eval, divv_eval, elapsed, dim, rho, h):
+def drift_state(work, rho_eval, h_eval, divv_eval, ddivv_eval, elapsed, dim, rho, h):
     """Density and h of the particles in ``work`` drifted from their last evaluation:
-    rho = rho_eval exp(-div v dt), h = h_eval exp(div v dt / d) (drho/dt = -rho div v,
-    dh/dt = (h/d) div v), the exponent capped at 1/2 in magnitude."""
+    rho = rho_eval exp(-g), h = h_eval exp(g / d), g = dt (div v + dt/2 d(div v)/dt)
+    (drho/dt = -rho div v, dh/dt = (h/d) div v, to second order in dt; ``ddivv_eval``: the
+    rate of change of div v between the last two evaluations), the exponent capped at 1/2
+    in magnitude."""
     for iw in prange(work.shape[0]):
         i = work[iw]
-        g = min(max(elapsed[i] * divv_eval[i], -0.5), 0.5)
+        dt = elapsed[i]
+        g = dt * (divv_eval[i] + 0.5 * dt * ddivv_eval[i])
+        g = min(max(g, -0.5), 0.5)
         rho[i] = rho_eval[i] * math.exp(-g)
         h[i] = h_eval[i] * math.exp(g / dim)
 
