@@ -108,15 +108,14 @@ def pack(rows, x, v, m, u, h, rho, P, cs, omega, alpha, balsara, gradh, out):
 
 
 @njit(cache=True, inline="always")
-def _signal(q, b, r2, ha, ra2, vr, beta):
-    """Signal terms of the Courant condition for a neighbour b within either kernel:
-    (-mu_ab, c_b - beta min(v_ab . rhat_ab, 0)) with mu_ab = hbar v_ab . r_ab / (r^2 + 0.01 hbar^2)
-    for approaching pairs (Monaghan 1992, eq. 4.2), zeros outside (as ``_pair`` returns them)."""
-    if r2 >= ra2 and r2 >= (q[b, H] * math.sqrt(ra2) / ha) ** 2:
-        return 0.0, 0.0
-    hbar = 0.5 * (ha + q[b, H])
-    vn = min(vr, 0.0)
-    return -hbar * vn * math.sqrt(r2) / (r2 + 0.01 * hbar * hbar), q[b, CS] - beta * vn
+def _signal(hb, cb, r2, ha, vdx, beta):
+    """Signal terms of the Courant condition for a neighbour b within either kernel, from
+    vdx = v_ab . r_ab: (-mu_ab, c_b - beta min(v_ab . rhat_ab, 0)) with mu_ab = hbar v_ab . r_ab /
+    (r^2 + 0.01 hbar^2) for approaching pairs (Monaghan 1992, eq. 4.2), as ``_pair`` returns
+    them (to round-off)."""
+    hbar = 0.5 * (ha + hb)
+    vn = min(vdx, 0.0)
+    return -hbar * vn / (r2 + 0.01 * hbar * hbar), cb - beta * vn / math.sqrt(r2)
 
 
 _NO_MASK = np.zeros(0, dtype=np.bool_)
@@ -209,10 +208,8 @@ def near_pairs(
                 dy = by[t]
                 dz = bz[t]
                 r2 = dx * dx + dy * dy + dz * dz
-                vr = (
-                    (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
-                ) / math.sqrt(r2)
-                mu, vs = _signal(q, b, r2, ha, ra2, vr, beta)
+                vdx = (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
+                mu, vs = _signal(q[b, H], q[b, CS], r2, ha, vdx, beta)
                 mm = max(mm, mu)
                 vm = max(vm, vs)
             nn[ia] = nc
