@@ -240,10 +240,14 @@ class Simulation:
         self._pack = None
 
     # -- neighbours -----------------------------------------------------------------------
+    #: block-step work arrays that each event writes before it reads them: not re-sorted
+    _EVENT_SCRATCH = ("dv", "dv_open", "du_imp", "du_open", "dt_cand", "new_len")
+
     def _permute(self, order: np.ndarray) -> None:
         self.particles.permute(order)
         for k, arr in self.aux.items():
-            self.aux[k] = permuted(arr, order)
+            scratch = k in self._EVENT_SCRATCH
+            self.aux[k] = np.empty_like(arr) if scratch else permuted(arr, order)
         self.balsara = permuted(self.balsara, order)
         if "is_active" in self.aux:
             self.active = np.flatnonzero(self.aux["is_active"]).astype(np.int64)
@@ -603,6 +607,7 @@ class Simulation:
         near = np.empty(int(ub[-1]), dtype=np.int64)
         cross = np.empty(int(ub[-1]), dtype=np.int64)
         nn = np.empty(len(active), dtype=np.int64)
+        nown = np.empty(len(active), dtype=np.int64)
         cnt = np.empty(len(active), dtype=np.int64)
         frc.near_pairs(
             active,
@@ -617,6 +622,7 @@ class Simulation:
             ub,
             near,
             nn,
+            nown,
             cross,
             cnt,
             p.maxmu,
@@ -637,11 +643,7 @@ class Simulation:
             lim,
             ub,
             near,
-            nn,
-            p.x,
-            p.h,
-            ph.support,
-            nl.period,
+            nown,
             A["new_len"],
             ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick),
         )

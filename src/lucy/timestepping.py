@@ -20,8 +20,6 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .neighbours import min_image
-
 VISC_MG83 = 0  # = lucy.hydro.forces.VISC_MG83
 
 
@@ -72,18 +70,14 @@ def assign_steps(
     limit_factor,
     ub,
     near,
-    nn,
-    x,
-    h,
-    support,
-    period,
+    nown,
     new_len,
     dt_floor,
 ):
     """New step length (ticks) of every active particle: its criterion, limited to
     ``limit_factor`` times the step of each neighbour within its kernel (their candidates for
-    active ones, their current steps otherwise), as an aligned power of two. The neighbours are
-    searched in near[ub[i]:ub[i] + nn[i]], those within either kernel of a = active[i]
+    active ones, their current steps otherwise), as an aligned power of two. The neighbours
+    within the kernel of a = active[i] are near[ub[i]:ub[i] + nown[i]]
     (``lucy.hydro.forces.near_pairs``). ``dt_floor``: a lower bound of every particle's step or
     candidate (``shortest_step``)."""
     for ia in prange(active.shape[0]):
@@ -91,14 +85,8 @@ def assign_steps(
         lim = dt_cand[a]
         # no neighbour's step is below dt_floor: within limit_factor of it, nothing limits a
         if limit_factor > 0 and lim > limit_factor * dt_floor:
-            r2max = (support * h[a]) ** 2
-            for k in range(ub[ia], ub[ia] + nn[ia]):
+            for k in range(ub[ia], ub[ia] + nown[ia]):
                 b = near[k]
-                dx = min_image(x[a, 0] - x[b, 0], period[0])
-                dy = min_image(x[a, 1] - x[b, 1], period[1])
-                dz = min_image(x[a, 2] - x[b, 2], period[2])
-                if dx * dx + dy * dy + dz * dz >= r2max:
-                    continue
                 dtb = dt_cand[b] if is_active[b] else (t1[b] - t0[b]) * tick
                 lim = min(lim, limit_factor * dtb)
         limit_ticks = lim / tick

@@ -172,14 +172,17 @@ def near_pairs(
     ub,
     near,
     nn,
+    nown,
     cross,
     cnt,
     maxmu,
     vsmax,
 ):
-    """For every active a (= active[i]): its neighbours within either kernel, in list order,
-    to near[ub[i]:ub[i] + nn[i]] (``ub``: offsets of the active lists' lengths, an upper
-    bound), the inactive ones of them to cross[ub[i]:ub[i] + cnt[i]], and the signal maxima
+    """For every active a (= active[i]): its neighbours within either kernel to
+    near[ub[i]:ub[i] + nn[i]] (``ub``: offsets of the active lists' lengths, an upper bound),
+    the nown[i] within a's own kernel first (in list order, the others after them in reverse),
+    the inactive ones of them, in that order, to cross[ub[i]:ub[i] + cnt[i]], and the signal
+    maxima
     maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over them
     (the inputs of ``lucy.timestepping.signal_speed``; the same values ``forces`` returns).
     ``maxlen`` >= the longest list. The block-step loops then walk these short lists."""
@@ -198,21 +201,30 @@ def near_pairs(
             base = ub[ia]
             mm = 0.0
             vm = 0.0
-            m = 0
+            own = 0
             for t in range(nc):
                 b = bb[t]
-                near[base + t] = b
-                cross[base + m] = b
-                m += 0 if is_active[b] else 1
                 dx = bx[t]
                 dy = by[t]
                 dz = bz[t]
                 r2 = dx * dx + dy * dy + dz * dz
+                if r2 < ra2:
+                    near[base + own] = b
+                    own += 1
+                else:
+                    near[base + nc - 1 - (t - own)] = b
                 vdx = (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
                 mu, vs = _signal(q[b, H], q[b, CS], r2, ha, vdx, beta)
                 mm = max(mm, mu)
                 vm = max(vm, vs)
+            # the inactive ones, in the order of near (that of forces_block's records)
+            m = 0
+            for t in range(nc):
+                b = near[base + t]
+                cross[base + m] = b
+                m += 0 if is_active[b] else 1
             nn[ia] = nc
+            nown[ia] = own
             cnt[ia] = m
             maxmu[a] = mm
             vsmax[a] = vm
