@@ -118,15 +118,11 @@ def _signal(hb, cb, r2, ha, vdx, beta):
     return -hbar * vn / (r2 + 0.01 * hbar * hbar), cb - beta * vn / math.sqrt(r2)
 
 
-_NO_MASK = np.zeros(0, dtype=np.bool_)
-
-
 @njit(cache=True, inline="always")
-def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, keep_all, is_active):
+def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
     # The neighbours of a within either kernel (r < support max(h_a, h_b), b != a), compacted
     # branch-free into bx, by, bz (separations, periodic minimum image dx - L rint(dx/L)) and
     # bb (indices); returns their number. Reads only the first cache line of each row (x, h).
-    # Unless ``keep_all``, only the neighbours b with is_active[b] are kept.
     p0 = period[0]
     p1 = period[1]
     p2 = period[2]
@@ -153,8 +149,7 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, keep_all, is_ac
         by[nc] = dy
         bz[nc] = dz
         bb[nc] = b
-        keep = (r2 < max(ra2, s2 * hb * hb)) and b != a and (keep_all or is_active[b])
-        nc += 1 if keep else 0
+        nc += 1 if (r2 < max(ra2, s2 * hb * hb)) and b != a else 0
     return nc
 
 
@@ -197,7 +192,7 @@ def near_pairs(
             a = active[ia]
             ha = q[a, H]
             ra2 = (support * ha) ** 2
-            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, True, _NO_MASK)
+            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
             base = ub[ia]
             mm = 0.0
             vm = 0.0
@@ -386,7 +381,7 @@ def forces(
             hainv = q[a, HINV]
             ga = sigma * _ipow(hainv, dim + 1)
             ra2 = (support * ha) ** 2
-            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb, True, _NO_MASK)
+            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
             ax = 0.0
             ay = 0.0
             az = 0.0
