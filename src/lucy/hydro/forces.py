@@ -22,10 +22,12 @@ Conductivity (Price 2008, eq. 28; Price et al. 2018, eq. 43):
     vsig_u = sqrt(|P_a - P_b| / rhobar_ab)
 with F_ab = dW/dr the (negative) kernel slope.
 
-Every pair term is written once, in ``_pair``; the loops gather each particle's own sums
-(race-free, independent of the thread count). ``forces`` serves global timesteps; ``forces_block``
-serves individual block timesteps, where each pair exchanges equal and opposite impulses whenever
-the faster of the two is active, so momentum is conserved to round-off there too.
+Every pair term is written once, in ``_pair`` (both sides of the pair); the loops gather each
+particle's own sums (race-free, independent of the thread count). ``forces`` serves global
+timesteps; ``forces_block`` serves individual block timesteps: each pair with an active particle
+is evaluated once, in that particle's row, and gives both equal and opposite impulses (an
+inactive partner's summed in a fixed order by ``scatter_impulses``), so momentum is conserved to
+round-off there too. ``near_pairs`` makes the short lists the block-step loops walk.
 """
 
 from __future__ import annotations
