@@ -25,7 +25,7 @@ def _check(x, radius, box, cell_factor=1.0):
     rng = np.random.default_rng(len(x))
     nl_l = nb.lazy_lists(x, radius, grid, capacity=10)
     half = rng.permutation(len(x))[: len(x) // 2]
-    assert nb.ensure_built(nl_l, half) >= len(half)  # with their cells' particles
+    assert nb.ensure_built(nl_l, half) == len(half)  # those lists only
     nb.ensure_built(nl_l, np.arange(len(x)))
     assert nb.ensure_built(nl_l, np.arange(len(x))) == 0  # nothing left to make
     for a in range(len(x)):
@@ -94,3 +94,50 @@ def test_validity_check():
     radius = np.full(10, 2.0 * 1.2)
     assert nb.lists_valid(h, 2.0, radius, np.full(10, 0.1), 0.1)
     assert not nb.lists_valid(h, 2.0, radius, np.full(10, 0.25), 0.25)
+
+
+def test_near_pairs_of_the_active_particles(rng):
+    """The block-step short lists (``forces.near_pairs``): every neighbour within either kernel
+    once, those within the particle's own kernel first, the inactive ones listed in the same
+    order, and the Courant signal maxima over them, against a brute-force evaluation."""
+    from lucy.hydro import forces as frc
+
+    n, support, beta = 600, 2.0, 2.0
+    box = Box(dim=3, size=np.ones(3), periodic=[True, True, True])
+    x = rng.random((n, 3))
+    h = 0.06 * (1.0 + rng.random(n))  # kernels differ by up to 2x
+    v = rng.normal(size=(n, 3))
+    cs = 1.0 + rng.random(n)
+    grid = nb.make_grid(x, box, float(np.median(support * h * 1.3)))
+    order = nb.spatial_order(x, grid)
+    x, h, v, cs = x[order], h[order], v[order], cs[order]
+    nl = nb.build_lists(x, support * h * 1.3, grid)
+    ones = np.ones(n)
+    q = frc.empty_pack(n)
+    frc.pack(np.arange(n), x, v, ones, ones, h, ones, ones, cs, ones, ones, ones, True, q)
+    is_active = rng.random(n) < 0.3
+    active = np.flatnonzero(is_active).astype(np.int64)
+    ub = np.zeros(len(active) + 1, dtype=np.int64)
+    np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
+    near, cross = (np.empty(ub[-1], dtype=np.int64) for _ in range(2))
+    nn, nown, cnt = (np.empty(len(active), dtype=np.int64) for _ in range(3))
+    maxmu, vsmax = np.zeros(n), np.zeros(n)
+    frc.near_pairs(
+        active, is_active, q, nl.span, nl.idx, grid.period, nl.max_length, support, beta,
+        ub, near, nn, nown, cross, cnt, maxmu, vsmax,
+    )  # fmt: skip
+    for i, a in enumerate(active):
+        dx = box.minimum_image(x[a] - x)
+        r = np.sqrt((dx**2).sum(1))
+        within = (r < support * np.maximum(h[a], h)) & (np.arange(n) != a)
+        got = near[ub[i] : ub[i] + nn[i]]
+        assert sorted(got) == list(np.flatnonzero(within)), a
+        own = r[got] < support * h[a]
+        assert own[: nown[i]].all() and not own[nown[i] :].any(), a
+        assert list(cross[ub[i] : ub[i] + cnt[i]]) == [b for b in got if not is_active[b]]
+        vdx = ((v[a] - v[got]) * dx[got]).sum(1)
+        hbar = 0.5 * (h[a] + h[got])
+        mu = -hbar * np.minimum(vdx, 0.0) / (r[got] ** 2 + 0.01 * hbar**2)
+        vs = cs[got] - beta * np.minimum(vdx / r[got], 0.0)
+        assert np.isclose(maxmu[a], max(mu.max(), 0.0), rtol=1e-12), a
+        assert np.isclose(vsmax[a], max(vs.max(), 0.0), rtol=1e-12), a
