@@ -179,10 +179,9 @@ def near_pairs(
     near[ub[i]:ub[i] + nn[i]] (``ub``: offsets of the active lists' lengths, an upper bound),
     the nown[i] within a's own kernel first (in list order, the others after them in reverse),
     the inactive ones of them, in that order, to cross[ub[i]:ub[i] + cnt[i]], and the signal
-    maxima
-    maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over them
-    (the inputs of ``lucy.timestepping.signal_speed``; the same values ``forces`` returns).
-    ``maxlen`` >= the longest list. The block-step loops then walk these short lists."""
+    maxima maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over
+    them (the inputs of ``lucy.timestepping.signal_speed``; the values ``forces`` returns, to
+    round-off). ``maxlen`` >= the longest list. The block-step loops then walk these lists."""
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
