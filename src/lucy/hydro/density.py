@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import w_dw
-from .forces import MASS
+from .forces import MASS, inverse_periods, separation
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
@@ -41,12 +41,7 @@ def _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz,
     # sums over the kept pairs only. The particle itself contributes its w(0) and no velocity
     # terms (dx = 0, dw(0) = 0).
     hinv = 1.0 / ha
-    p0 = period[0]
-    p1 = period[1]
-    p2 = period[2]
-    i0 = 1.0 / p0 if p0 > 0.0 else 0.0
-    i1 = 1.0 / p1 if p1 > 0.0 else 0.0
-    i2 = 1.0 / p2 if p2 > 0.0 else 0.0
+    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     xa0 = q[a, 0]
     xa1 = q[a, 1]
     xa2 = q[a, 2]
@@ -56,12 +51,7 @@ def _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz,
     nc = 0
     for t in range(nk):
         b = idx[k0 + t]
-        dx = xa0 - q[b, 0]
-        dx -= p0 * np.rint(dx * i0)
-        dy = xa1 - q[b, 1]
-        dy -= p1 * np.rint(dy * i1)
-        dz = xa2 - q[b, 2]
-        dz -= p2 * np.rint(dz * i2)
+        dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
         bx[nc] = dx
         by[nc] = dy
         bz[nc] = dz

@@ -121,16 +121,35 @@ def _signal(hb, cb, r2, ha, vdx, beta):
 
 
 @njit(cache=True, inline="always")
-def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
-    # The neighbours of a within either kernel (r < support max(h_a, h_b), b != a), compacted
-    # branch-free into bx, by, bz (separations, periodic minimum image dx - L rint(dx/L)) and
-    # bb (indices); returns their number. Reads only the first cache line of each row (x, h).
+def inverse_periods(period):
+    """(L0, L1, L2, 1/L0, 1/L1, 1/L2) of the periodic axes (0 and 0 on an open axis)."""
     p0 = period[0]
     p1 = period[1]
     p2 = period[2]
     i0 = 1.0 / p0 if p0 > 0.0 else 0.0
     i1 = 1.0 / p1 if p1 > 0.0 else 0.0
     i2 = 1.0 / p2 if p2 > 0.0 else 0.0
+    return p0, p1, p2, i0, i1, i2
+
+
+@njit(cache=True, inline="always")
+def separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2):
+    """x_a - x_b of row b of ``q``, periodic minimum image dx - L rint(dx / L), branch-free."""
+    dx = xa0 - q[b, 0]
+    dx -= p0 * np.rint(dx * i0)
+    dy = xa1 - q[b, 1]
+    dy -= p1 * np.rint(dy * i1)
+    dz = xa2 - q[b, 2]
+    dz -= p2 * np.rint(dz * i2)
+    return dx, dy, dz
+
+
+@njit(cache=True, inline="always")
+def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
+    # The neighbours of a within either kernel (r < support max(h_a, h_b), b != a), compacted
+    # branch-free into bx, by, bz (separations, periodic minimum image dx - L rint(dx/L)) and
+    # bb (indices); returns their number. Reads only the first cache line of each row (x, h).
+    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     xa0 = q[a, 0]
     xa1 = q[a, 1]
     xa2 = q[a, 2]
@@ -139,12 +158,7 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
     nc = 0
     for t in range(span[a, 1] - k0):
         b = idx[k0 + t]
-        dx = xa0 - q[b, 0]
-        dx -= p0 * np.rint(dx * i0)
-        dy = xa1 - q[b, 1]
-        dy -= p1 * np.rint(dy * i1)
-        dz = xa2 - q[b, 2]
-        dz -= p2 * np.rint(dz * i2)
+        dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
         r2 = dx * dx + dy * dy + dz * dz
         hb = q[b, H]
         bx[nc] = dx
@@ -484,12 +498,7 @@ def forces_block(
     d's side of ``_pair``) go to the records rec[rec_off[i] + j] (dv, du_imp, dv_open, du_open),
     j counting the inactive entries of c's list of ``near_pairs`` (near, ub, nn; in the order
     of its ``cross``), for ``scatter_impulses``."""
-    p0 = period[0]
-    p1 = period[1]
-    p2 = period[2]
-    i0 = 1.0 / p0 if p0 > 0.0 else 0.0
-    i1 = 1.0 / p1 if p1 > 0.0 else 0.0
-    i2 = 1.0 / p2 if p2 > 0.0 else 0.0
+    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     nact = active.shape[0]
     chunk = 64
     for ich in prange((nact + chunk - 1) // chunk):
@@ -521,12 +530,7 @@ def forces_block(
             for t in range(nn[ic]):
                 d = near[base + t]
                 # the separation as ``_near`` computed it
-                dx = xc0 - q[d, 0]
-                dx -= p0 * np.rint(dx * i0)
-                dy = xc1 - q[d, 1]
-                dy -= p1 * np.rint(dy * i1)
-                dz = xc2 - q[d, 2]
-                dz -= p2 * np.rint(dz * i2)
+                dx, dy, dz = separation(xc0, xc1, xc2, q, d, p0, p1, p2, i0, i1, i2)
                 r2 = dx * dx + dy * dy + dz * dz
                 fr, dup, _, _, fab, dub = _pair(
                     q,
