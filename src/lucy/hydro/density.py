@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..kernels import w_dw
+from ..kernels import KERNELS, w_dw
 from .forces import MASS, inverse_periods, separation
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
@@ -92,8 +92,8 @@ def _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz,
     return rs, drs, s_div, c0, c1, c2, rsg
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def density(
+@njit(cache=True, inline="always")
+def _density(
     active,
     q,
     sgn,
@@ -120,23 +120,7 @@ def density(
     full,
     maxlen,
 ):
-    """Density, Omega, div v, curl v and drho/dt of the particles in ``active``.
-
-    ``q`` holds the particles' x, v, m in the columns of ``lucy.hydro.forces.pack_kinematics``
-    (every row the lists of the active particles reach); ``maxlen`` >= the longest list.
-    With ``full`` False, curl v and ``ratio`` are not computed (set to 0 and 1).
-
-    mode: MODE_GRADH iterates h_a (updated in place) until |rho_sum(h_a) - m_a (hfact/h_a)^d| <
-    d tol rho (h within the relative tolerance tol of the h-rho relation), MODE_FIXED_H sums
-    with the given h
-    (Omega = 1); MODE_CONTINUITY keeps the evolved rho and computes only the velocity derivatives
-    and drho/dt. Every pass also accumulates the velocity derivatives, so a particle whose first
-    guess of h already satisfies the tolerance costs one pass over its neighbours.
-    ``ratio[a]`` = (1/rho_a) sum_b sgn_b m_b W_ab (Cullen & Dehnen 2010, eq. 17, with
-    sgn_b = sign of div v_b, or zeros when unused).
-    hmax[a] is the largest h the neighbour list of a can serve. flag[a] is set to NEED_LIST when
-    h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
-    """
+    # the body of ``density`` (inlined into one compiled copy per kernel)
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
@@ -150,46 +134,44 @@ def density(
             ha = h[a]
             flag[a] = OK
             ma = q[a, MASS]
-            if mode == MODE_GRADH:
-                hlo = 0.0
-                hhi = np.inf
-                converged = False
-                for _ in range(maxiter):
-                    sums = _sums(
-                        a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb
-                    )
-                    hd = sigma / ha**dim
-                    rs = sums[0] * hd
-                    drs = sums[1] * hd / ha  # d rho_sum / dh
-                    rh = ma * (hfact / ha) ** dim
-                    f = rs - rh
-                    # |rho_sum - rho_h| < d tol rho_h: h within tol (relative) of the root, as
-                    # d rho_h / rho_h = -d dh / h (Phantom's tolh convention)
-                    if abs(f) < dim * tol * rh:
-                        converged = True
-                        break
-                    df = drs + dim * rh / ha
-                    if f < 0.0:
-                        hlo = ha
-                    else:
-                        hhi = ha
-                    hnew = ha - f / df if df > 0.0 else -1.0
-                    if not (hnew > hlo and hnew < hhi):
-                        # Newton left the bracket: bisect, or expand while no upper bound is known
-                        hnew = 0.5 * (hlo + hhi) if hhi < np.inf else 2.0 * ha
-                    if hnew > hmax[a]:
-                        if ha >= hmax[a]:
-                            flag[a] = NEED_LIST
-                            break
-                        hnew = hmax[a]
-                    ha = hnew
-                if not converged and flag[a] == OK:
-                    flag[a] = NOT_CONVERGED
-                h[a] = ha
-            else:
+            hlo = 0.0
+            hhi = np.inf
+            converged = mode != MODE_GRADH
+            # one call site of _sums (it is inlined): the other modes leave after one pass
+            for _ in range(maxiter if mode == MODE_GRADH else 1):
                 sums = _sums(
                     a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb
                 )
+                if mode != MODE_GRADH:
+                    break
+                hd = sigma / ha**dim
+                rs = sums[0] * hd
+                drs = sums[1] * hd / ha  # d rho_sum / dh
+                rh = ma * (hfact / ha) ** dim
+                f = rs - rh
+                # |rho_sum - rho_h| < d tol rho_h: h within tol (relative) of the root, as
+                # d rho_h / rho_h = -d dh / h (Phantom's tolh convention)
+                if abs(f) < dim * tol * rh:
+                    converged = True
+                    break
+                df = drs + dim * rh / ha
+                if f < 0.0:
+                    hlo = ha
+                else:
+                    hhi = ha
+                hnew = ha - f / df if df > 0.0 else -1.0
+                if not (hnew > hlo and hnew < hhi):
+                    # Newton left the bracket: bisect, or expand while no upper bound is known
+                    hnew = 0.5 * (hlo + hhi) if hhi < np.inf else 2.0 * ha
+                if hnew > hmax[a]:
+                    if ha >= hmax[a]:
+                        flag[a] = NEED_LIST
+                        break
+                    hnew = hmax[a]
+                ha = hnew
+            if not converged and flag[a] == OK:
+                flag[a] = NOT_CONVERGED
+            h[a] = ha
             hd = sigma / ha**dim
             g = hd / ha  # sigma h^-(d+1): dW/dr = g dw
             if mode == MODE_CONTINUITY:
@@ -211,3 +193,140 @@ def density(
             curlv[a, 1] = inv * sums[4]
             curlv[a, 2] = inv * sums[5]
             ratio[a] = sums[6] * hd / rhoa if full else 1.0
+
+
+def _specialise(kid: int):
+    # ``density`` compiled with the kernel id a constant, so that w_dw inlines branch-free and
+    # the pair loop vectorises (a run-time id in the loop blocks that); compiled (or loaded from
+    # the cache) on first use of each kernel
+    @njit(cache=True, parallel=True, fastmath=FASTMATH)
+    def density_kernel(
+        active,
+        q,
+        sgn,
+        h,
+        rho,
+        omega,
+        divv,
+        curlv,
+        drho,
+        ratio,
+        flag,
+        span,
+        idx,
+        period,
+        hmax,
+        dim,
+        sigma,
+        support,
+        hfact,
+        tol,
+        maxiter,
+        mode,
+        full,
+        maxlen,
+    ):
+        _density(
+            active,
+            q,
+            sgn,
+            h,
+            rho,
+            omega,
+            divv,
+            curlv,
+            drho,
+            ratio,
+            flag,
+            span,
+            idx,
+            period,
+            hmax,
+            kid,
+            dim,
+            sigma,
+            support,
+            hfact,
+            tol,
+            maxiter,
+            mode,
+            full,
+            maxlen,
+        )
+
+    return density_kernel
+
+
+_BY_KERNEL = [_specialise(kid) for kid in range(len(KERNELS))]
+
+
+def density(
+    active,
+    q,
+    sgn,
+    h,
+    rho,
+    omega,
+    divv,
+    curlv,
+    drho,
+    ratio,
+    flag,
+    span,
+    idx,
+    period,
+    hmax,
+    kid,
+    dim,
+    sigma,
+    support,
+    hfact,
+    tol,
+    maxiter,
+    mode,
+    full,
+    maxlen,
+) -> None:
+    """Density, Omega, div v, curl v and drho/dt of the particles in ``active``.
+
+    ``q`` holds the particles' x, v, m in the columns of ``lucy.hydro.forces.pack_kinematics``
+    (every row the lists of the active particles reach); ``maxlen`` >= the longest list.
+    With ``full`` False, curl v and ``ratio`` are not computed (set to 0 and 1).
+
+    mode: MODE_GRADH iterates h_a (updated in place) until |rho_sum(h_a) - m_a (hfact/h_a)^d| <
+    d tol rho (h within the relative tolerance tol of the h-rho relation), MODE_FIXED_H sums
+    with the given h
+    (Omega = 1); MODE_CONTINUITY keeps the evolved rho and computes only the velocity derivatives
+    and drho/dt. Every pass also accumulates the velocity derivatives, so a particle whose first
+    guess of h already satisfies the tolerance costs one pass over its neighbours.
+    ``ratio[a]`` = (1/rho_a) sum_b sgn_b m_b W_ab (Cullen & Dehnen 2010, eq. 17, with
+    sgn_b = sign of div v_b, or zeros when unused).
+    hmax[a] is the largest h the neighbour list of a can serve. flag[a] is set to NEED_LIST when
+    h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
+    """
+    _BY_KERNEL[kid](
+        active,
+        q,
+        sgn,
+        h,
+        rho,
+        omega,
+        divv,
+        curlv,
+        drho,
+        ratio,
+        flag,
+        span,
+        idx,
+        period,
+        hmax,
+        dim,
+        sigma,
+        support,
+        hfact,
+        tol,
+        maxiter,
+        mode,
+        full,
+        maxlen,
+    )

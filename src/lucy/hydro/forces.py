@@ -32,6 +32,7 @@ round-off there too. ``near_pairs`` makes the short lists the block-step loops w
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -271,29 +272,25 @@ def _pair(
     visc_form,
     beta,
     alpha_u,
-    evolve_u,
+    conduct,
 ):
     """Pair term of particle a (its scalars passed in) with neighbour b at separation dx:
     (fr, dua, mu, vs, f, dub) such that a_a += -fr (dx, dy, dz) and du_a/dt += dua, with the
     signal terms of ``_signal`` (mu from the Monaghan-Gingold viscosity only), and b's side of
     the same pair: a_b += m_a f (dx, dy, dz), du_b/dt += m_a dub (fr = m_b f); zeros outside
     both kernels. (A caller that takes only a's side leaves b's to dead-code elimination.)"""
+    # branch-free (with the switches compile-time constants the pair loop vectorises)
     hb = q[b, H]
     rb2 = (support * hb) ** 2
-    if r2 >= ra2 and r2 >= rb2:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    inside = 1.0 if r2 < max(ra2, rb2) else 0.0
     rinv = 1.0 / math.sqrt(r2)
     r = r2 * rinv
-    # kernel slopes dW/dr with h_a and h_b (<= 0)
-    dwa = 0.0
-    if r2 < ra2:
-        _, dwa = w_dw(kid, r * hainv, dim)
-        dwa *= ga
-    dwb = 0.0
-    if r2 < rb2:
-        hbinv = q[b, HINV]
-        _, dwb = w_dw(kid, r * hbinv, dim)
-        dwb *= sigma * _ipow(hbinv, dim + 1)
+    # kernel slopes dW/dr with h_a and h_b (<= 0; w_dw is 0 outside the support)
+    _, dwa = w_dw(kid, r * hainv, dim)
+    dwa *= ga
+    hbinv = q[b, HINV]
+    _, dwb = w_dw(kid, r * hbinv, dim)
+    dwb *= sigma * _ipow(hbinv, dim + 1)
     dwbar = 0.5 * (dwa + dwb)
     mb = q[b, MASS]
     rhob = q[b, RHO]
@@ -332,11 +329,13 @@ def _pair(
         f += pi * dwbar
         dua += 0.5 * mb * pi * vr * dwbar
         dub += 0.5 * pi * vr * dwbar
-    elif vr < 0.0:
-        vsa = alpa * fa * ca - beta * vr
-        vsb = q[b, ALPHA] * q[b, BAL] * q[b, CS] - beta * vr
-        qfa = -0.5 * rhoa * vsa * vr * iora
-        qfb = -0.5 * rhob * vsb * vr * iorb
+    else:
+        # approaching pairs only: vn = min(v_ab . rhat, 0)
+        vn = min(vr, 0.0)
+        vsa = alpa * fa * ca - beta * vn
+        vsb = q[b, ALPHA] * q[b, BAL] * q[b, CS] - beta * vn
+        qfa = -0.5 * rhoa * vsa * vn * iora
+        qfb = -0.5 * rhob * vsb * vn * iorb
         if gradh:
             f += qfa * dwa + qfb * dwb
             dua += mb * qfa * vr * dwa
@@ -346,18 +345,19 @@ def _pair(
             dua += mb * qfa * vr * dwbar
             dub += qfb * vr * dwbar
     # artificial conductivity
-    if alpha_u > 0.0 and evolve_u:
+    if conduct:
         rhobar = 0.5 * (rhoa + rhob)
         vsu = math.sqrt(abs(Pa - Pb) / rhobar)
         cond = alpha_u * vsu * (ua - q[b, UINT]) * dwbar / rhobar
         dua += mb * cond
         dub -= cond
-    fr = f * rinv
-    return mb * fr, dua, mu, q[b, CS] - beta * min(vr, 0.0), fr, dub
+    fr = f * rinv * inside
+    vs = q[b, CS] - beta * min(vr, 0.0)
+    return mb * fr, dua * inside, mu * inside, vs * inside, fr, dub * inside
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def forces(
+@njit(cache=True, inline="always")
+def _forces(
     active,
     q,
     acc,
@@ -378,11 +378,9 @@ def forces(
     beta,
     alpha_u,
     evolve_u,
+    conduct,
 ):
-    """Accelerations ``acc``, du/dt ``du`` and the signal maxima ``maxmu``, ``vsmax`` (see
-    ``signal_maxima``) of the active particles (in place), from the packed particle array ``q``
-    (see ``pack``); ``maxlen`` >= the longest list. Two passes a particle, as in the density:
-    the neighbours within either kernel (``_near``), then the pair terms of those only."""
+    # the body of ``forces`` (inlined into one compiled copy per kernel)
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
@@ -390,6 +388,8 @@ def forces(
         by = np.empty(maxlen)
         bz = np.empty(maxlen)
         bb = np.empty(maxlen, dtype=np.int64)
+        smu = np.empty(maxlen)
+        svs = np.empty(maxlen)
         for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
             a = active[ia]
             ha = q[a, H]
@@ -437,14 +437,19 @@ def forces(
                     visc_form,
                     beta,
                     alpha_u,
-                    evolve_u,
+                    conduct,
                 )
                 ax -= fr * dx
                 ay -= fr * dy
                 az -= fr * dz
                 dua += dup
-                mm = max(mm, mu)
-                vm = max(vm, vs)
+                # the signal terms to scratch, their maxima after the loop: a max reduction
+                # (without fast-math's no-NaN flag) keeps the pair loop from vectorising
+                smu[t] = mu
+                svs[t] = vs
+            for t in range(nc):
+                mm = max(mm, smu[t])
+                vm = max(vm, svs[t])
             acc[a, 0] = ax
             acc[a, 1] = ay
             acc[a, 2] = az
@@ -453,8 +458,104 @@ def forces(
             vsmax[a] = vm
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def forces_block(
+@functools.cache
+def _forces_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
+    # ``_forces`` compiled with the kernel id and the discrete switches constants, so that
+    # w_dw inlines branch-free and the pair loop carries no run-time switch; compiled (or loaded
+    # from numba's cache, which keys each copy by these values) on first use of each setting
+    @njit(cache=True, parallel=True, fastmath=FASTMATH)
+    def forces_kernel(
+        active,
+        q,
+        acc,
+        du,
+        maxmu,
+        vsmax,
+        span,
+        idx,
+        period,
+        maxlen,
+        sigma,
+        support,
+        beta,
+        alpha_u,
+    ):
+        _forces(
+            active,
+            q,
+            acc,
+            du,
+            maxmu,
+            vsmax,
+            span,
+            idx,
+            period,
+            maxlen,
+            kid,
+            dim,
+            sigma,
+            support,
+            gradh,
+            energy_form,
+            visc_form,
+            beta,
+            alpha_u,
+            evolve_u,
+            conduct,
+        )
+
+    return forces_kernel
+
+
+def forces(
+    active,
+    q,
+    acc,
+    du,
+    maxmu,
+    vsmax,
+    span,
+    idx,
+    period,
+    maxlen,
+    kid,
+    dim,
+    sigma,
+    support,
+    gradh,
+    energy_form,
+    visc_form,
+    beta,
+    alpha_u,
+    evolve_u,
+) -> None:
+    """Accelerations ``acc``, du/dt ``du`` and the signal maxima ``maxmu``, ``vsmax`` (see
+    ``signal_maxima``) of the active particles (in place), from the packed particle array ``q``
+    (see ``pack``); ``maxlen`` >= the longest list. Two passes a particle, as in the density:
+    the neighbours within either kernel (``_near``), then the pair terms of those only."""
+    conduct = bool(alpha_u > 0.0 and evolve_u)
+    _forces_compiled(
+        int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
+    )(
+        active,
+        q,
+        acc,
+        du,
+        maxmu,
+        vsmax,
+        span,
+        idx,
+        period,
+        maxlen,
+        sigma,
+        support,
+        beta,
+        alpha_u,
+    )
+
+
+@njit(cache=True, inline="always")
+def _forces_block(
     active,
     is_active,
     q,
@@ -484,20 +585,9 @@ def forces_block(
     beta,
     alpha_u,
     evolve_u,
+    conduct,
 ):
-    """Pair impulses of a block-timestep event at integer time ``t_now``.
-
-    A pair (c, d) is due when one of the two is active (``is_active``); it then gives c the
-    velocity impulse kappa_cd m_d F_cd and d the opposite one, where the pair's leapfrog
-    weight kappa_cd = (tau- + tau+)/2 holds the time since the pair's last event,
-    tau- = t_now - max(t0_c, t0_d), and to its next, tau+ = min(t1_c, t1_d) - t_now (ticks of
-    ``tick`` time units; t0/t1 are the current step bounds, t1 already updated for the new step
-    of the active particles). Every due pair is evaluated in the row of an active particle c:
-    ``dv`` and ``du_imp`` get c's impulses, ``dv_open``/``du_open`` their opening halves
-    (tau+ / 2), ``acc``/``du`` its full rates; the impulses of an inactive d (its own pair term,
-    d's side of ``_pair``) go to the records rec[rec_off[i] + j] (dv, du_imp, dv_open, du_open),
-    j counting the inactive entries of c's list of ``near_pairs`` (near, ub, nn; in the order
-    of its ``cross``), for ``scatter_impulses``."""
+    # the body of ``forces_block`` (inlined into one compiled copy per kernel)
     p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     nact = active.shape[0]
     chunk = 64
@@ -562,7 +652,7 @@ def forces_block(
                     visc_form,
                     beta,
                     alpha_u,
-                    evolve_u,
+                    conduct,
                 )
                 ax -= fr * dx
                 ay -= fr * dy
@@ -606,6 +696,145 @@ def forces_block(
             dv_open[c, 2] = oz
             du_imp[c] = iu if evolve_u else 0.0
             du_open[c] = ou if evolve_u else 0.0
+
+
+@functools.cache
+def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
+    # ``_forces_block`` compiled with the discrete switches constants (see ``_forces_compiled``)
+    @njit(cache=True, parallel=True, fastmath=FASTMATH)
+    def forces_block_kernel(
+        active,
+        is_active,
+        q,
+        t0,
+        t1,
+        t_now,
+        tick,
+        acc,
+        du,
+        dv,
+        dv_open,
+        du_imp,
+        du_open,
+        ub,
+        near,
+        nn,
+        rec_off,
+        rec,
+        period,
+        sigma,
+        support,
+        beta,
+        alpha_u,
+    ):
+        _forces_block(
+            active,
+            is_active,
+            q,
+            t0,
+            t1,
+            t_now,
+            tick,
+            acc,
+            du,
+            dv,
+            dv_open,
+            du_imp,
+            du_open,
+            ub,
+            near,
+            nn,
+            rec_off,
+            rec,
+            period,
+            kid,
+            dim,
+            sigma,
+            support,
+            gradh,
+            energy_form,
+            visc_form,
+            beta,
+            alpha_u,
+            evolve_u,
+            conduct,
+        )
+
+    return forces_block_kernel
+
+
+def forces_block(
+    active,
+    is_active,
+    q,
+    t0,
+    t1,
+    t_now,
+    tick,
+    acc,
+    du,
+    dv,
+    dv_open,
+    du_imp,
+    du_open,
+    ub,
+    near,
+    nn,
+    rec_off,
+    rec,
+    period,
+    kid,
+    dim,
+    sigma,
+    support,
+    gradh,
+    energy_form,
+    visc_form,
+    beta,
+    alpha_u,
+    evolve_u,
+) -> None:
+    """Pair impulses of a block-timestep event at integer time ``t_now``.
+
+    A pair (c, d) is due when one of the two is active (``is_active``); it then gives c the
+    velocity impulse kappa_cd m_d F_cd and d the opposite one, where the pair's leapfrog
+    weight kappa_cd = (tau- + tau+)/2 holds the time since the pair's last event,
+    tau- = t_now - max(t0_c, t0_d), and to its next, tau+ = min(t1_c, t1_d) - t_now (ticks of
+    ``tick`` time units; t0/t1 are the current step bounds, t1 already updated for the new step
+    of the active particles). Every due pair is evaluated in the row of an active particle c:
+    ``dv`` and ``du_imp`` get c's impulses, ``dv_open``/``du_open`` their opening halves
+    (tau+ / 2), ``acc``/``du`` its full rates; the impulses of an inactive d (its own pair term,
+    d's side of ``_pair``) go to the records rec[rec_off[i] + j] (dv, du_imp, dv_open, du_open),
+    j counting the inactive entries of c's list of ``near_pairs`` (near, ub, nn; in the order
+    of its ``cross``), for ``scatter_impulses``."""
+    conduct = bool(alpha_u > 0.0 and evolve_u)
+    _forces_block_compiled(
+        int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
+    )(
+        active,
+        is_active,
+        q,
+        t0,
+        t1,
+        t_now,
+        tick,
+        acc,
+        du,
+        dv,
+        dv_open,
+        du_imp,
+        du_open,
+        ub,
+        near,
+        nn,
+        rec_off,
+        rec,
+        period,
+        sigma,
+        support,
+        beta,
+        alpha_u,
+    )
 
 
 @njit(cache=True)
