@@ -592,8 +592,22 @@ def _forces_block(
     nact = active.shape[0]
     chunk = 64
     for ich in prange((nact + chunk - 1) // chunk):
-        for ic in range(ich * chunk, min(nact, (ich + 1) * chunk)):
+        # scratch for the inactive neighbours' impulses, sized to the chunk's longest list
+        lo = ich * chunk
+        hi = min(nact, (ich + 1) * chunk)
+        m = 1
+        for ic in range(lo, hi):
+            m = max(m, nn[ic])
+        sx = np.empty(m)
+        sy = np.empty(m)
+        sz = np.empty(m)
+        skf = np.empty(m)
+        shf = np.empty(m)
+        sku = np.empty(m)
+        shu = np.empty(m)
+        for ic in range(lo, hi):
             c = active[ic]
+            mc = q[c, MASS]
             hc = q[c, H]
             hcinv = q[c, HINV]
             gc = sigma * _ipow(hcinv, dim + 1)
@@ -617,10 +631,17 @@ def _forces_block(
             oy = 0.0
             oz = 0.0
             ou = 0.0
+            # the separations as ``_near`` computed them, then the pair terms (as in ``forces``:
+            # a pair loop without the periodic wrap vectorises)
+            for t in range(nn[ic]):
+                sx[t], sy[t], sz[t] = separation(
+                    xc0, xc1, xc2, q, near[base + t], p0, p1, p2, i0, i1, i2
+                )
             for t in range(nn[ic]):
                 d = near[base + t]
-                # the separation as ``_near`` computed it
-                dx, dy, dz = separation(xc0, xc1, xc2, q, d, p0, p1, p2, i0, i1, i2)
+                dx = sx[t]
+                dy = sy[t]
+                dz = sz[t]
                 r2 = dx * dx + dy * dy + dz * dz
                 fr, dup, _, _, fab, dub = _pair(
                     q,
@@ -670,19 +691,24 @@ def _forces_block(
                 oy -= half_p * fr * dy
                 oz -= half_p * fr * dz
                 ou += half_p * dup
-                if not is_active[d]:
-                    # d's side of the pair: its impulse kappa m_c f (dx, dy, dz)
-                    mc = q[c, MASS]
-                    frd = mc * fab
-                    dud = mc * dub
-                    rec[j, 0] = kap * frd * dx
-                    rec[j, 1] = kap * frd * dy
-                    rec[j, 2] = kap * frd * dz
-                    rec[j, 3] = kap * dud
-                    rec[j, 4] = half_p * frd * dx
-                    rec[j, 5] = half_p * frd * dy
-                    rec[j, 6] = half_p * frd * dz
-                    rec[j, 7] = half_p * dud
+                # d's side of the pair, its impulse kappa m_c f (dx, dy, dz), to scratch (this
+                # loop vectorises); the records of the inactive d after it
+                frd = mc * fab
+                dud = mc * dub
+                skf[t] = kap * frd
+                shf[t] = half_p * frd
+                sku[t] = kap * dud
+                shu[t] = half_p * dud
+            for t in range(nn[ic]):
+                if is_active[near[base + t]] == 0:
+                    rec[j, 0] = skf[t] * sx[t]
+                    rec[j, 1] = skf[t] * sy[t]
+                    rec[j, 2] = skf[t] * sz[t]
+                    rec[j, 3] = sku[t]
+                    rec[j, 4] = shf[t] * sx[t]
+                    rec[j, 5] = shf[t] * sy[t]
+                    rec[j, 6] = shf[t] * sz[t]
+                    rec[j, 7] = shu[t]
                     j += 1
             acc[c, 0] = ax
             acc[c, 1] = ay
@@ -812,7 +838,8 @@ def forces_block(
         int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
     )(
         active,
-        is_active,
+        # as uint8: a bool array read in the loop nest keeps the pair loop from vectorising
+        is_active.view(np.uint8),
         q,
         t0,
         t1,
