@@ -89,6 +89,7 @@ class Simulation:
         self._flag = np.zeros(particles.n, dtype=np.int8)
         self._pack: np.ndarray | None = None  # per-particle rows for the force loop
         self._work: np.ndarray | None = None  # the rows the last block event changed
+        self._buffers: dict[str, np.ndarray] = {}  # block-event scratch (see _buffer)
         self._initialised = False
         p = particles
         ph = self.physics
@@ -589,6 +590,15 @@ class Simulation:
         self.active = np.arange(n, dtype=np.int64)
         self._block_kicks(self.active, np.zeros(0, dtype=np.int64))
 
+    def _buffer(self, name: str, size: int, dtype=np.int64) -> np.ndarray:
+        """The first ``size`` entries of a scratch array kept across block events (grown by
+        half when short): fresh large arrays in every event cost page faults (kernel time)."""
+        buf = self._buffers.get(name)
+        if buf is None or len(buf) < size:
+            buf = np.empty(max(size, int(1.5 * len(buf)) if buf is not None else size), dtype)
+            self._buffers[name] = buf
+        return buf[:size]
+
     def _block_kicks(self, active: np.ndarray, touched: np.ndarray) -> None:
         """New steps of the active particles (criteria, limiter, wake-ups), then the pair
         impulses of this event."""
@@ -604,14 +614,14 @@ class Simulation:
         # with the inactive ones too: d's lists are not needed) and the signal maxima
         ub = np.zeros(len(active) + 1, dtype=np.int64)
         np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
-        near = np.empty(int(ub[-1]), dtype=np.int64)
-        cross = np.empty(int(ub[-1]), dtype=np.int64)
+        near = self._buffer("near", int(ub[-1]))
+        cross = self._buffer("cross", int(ub[-1]))
         nn = np.empty(len(active), dtype=np.int64)
         nown = np.empty(len(active), dtype=np.int64)
         cnt = np.empty(len(active), dtype=np.int64)
         frc.near_pairs(
             active,
-            A["is_active"],
+            A["is_active"].view(np.uint8),  # a bool array in the loop nest blocks vectorising
             q,
             nl.span,
             nl.idx,
@@ -665,7 +675,7 @@ class Simulation:
                     np.int64(lim),
                 )
             )
-        rec = np.empty((int(rec_off[-1]), 8))
+        rec = self._buffer("rec", 8 * int(rec_off[-1]), np.float64).reshape(-1, 8)
         frc.forces_block(
             active,
             A["is_active"],

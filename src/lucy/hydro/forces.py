@@ -204,36 +204,44 @@ def near_pairs(
         by = np.empty(maxlen)
         bz = np.empty(maxlen)
         bb = np.empty(maxlen, dtype=np.int64)
+        smu = np.empty(maxlen)
+        svs = np.empty(maxlen)
         for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
             a = active[ia]
             ha = q[a, H]
             ra2 = (support * ha) ** 2
             nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
             base = ub[ia]
-            mm = 0.0
-            vm = 0.0
-            own = 0
+            # the signal terms (a loop that vectorises), their maxima after it
             for t in range(nc):
                 b = bb[t]
                 dx = bx[t]
                 dy = by[t]
                 dz = bz[t]
-                r2 = dx * dx + dy * dy + dz * dz
-                if r2 < ra2:
-                    near[base + own] = b
-                    own += 1
-                else:
-                    near[base + nc - 1 - (t - own)] = b
                 vdx = (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
-                mu, vs = _signal(q[b, H], q[b, CS], r2, ha, vdx, beta)
-                mm = max(mm, mu)
-                vm = max(vm, vs)
+                smu[t], svs[t] = _signal(
+                    q[b, H], q[b, CS], dx * dx + dy * dy + dz * dz, ha, vdx, beta
+                )
+            mm = 0.0
+            vm = 0.0
+            for t in range(nc):
+                mm = max(mm, smu[t])
+                vm = max(vm, svs[t])
+            # own kernel first, in list order, the others after them in reverse (branch-free)
+            own = 0
+            for t in range(nc):
+                dx = bx[t]
+                dy = by[t]
+                dz = bz[t]
+                inside = 1 if dx * dx + dy * dy + dz * dz < ra2 else 0
+                near[base + (own if inside else nc - 1 - (t - own))] = bb[t]
+                own += inside
             # the inactive ones, in the order of near (that of forces_block's records)
             m = 0
             for t in range(nc):
                 b = near[base + t]
                 cross[base + m] = b
-                m += 0 if is_active[b] else 1
+                m += 1 if is_active[b] == 0 else 0
             nn[ia] = nc
             nown[ia] = own
             cnt[ia] = m
