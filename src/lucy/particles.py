@@ -141,12 +141,15 @@ def row_stats(arr: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
     """(sum, min, max) of the values of the rows ``rows`` of a float array (N, ...); the sum is
     not finite when one of them is not."""
     flat = np.ascontiguousarray(arr).reshape(len(arr), -1)
-    return _row_stats(flat, rows)
+    # a few thousand rows (a typical block event) cost less than starting the threads
+    fn = _row_stats_parallel if len(rows) * flat.shape[1] > 32768 else _row_stats_serial
+    return fn(flat, rows)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, inline="always")
 def _row_stats(flat, rows):
-    # per-chunk partial sums, minima and maxima (fixed chunks: the same sum for any thread count)
+    # per-chunk partial sums, minima and maxima (fixed chunks: the same sum for any thread count
+    # and either wrapper)
     chunk = 2048
     nch = (rows.shape[0] + chunk - 1) // chunk
     ps = np.zeros(nch)
@@ -167,6 +170,16 @@ def _row_stats(flat, rows):
         plo[c] = lo
         phi[c] = hi
     return ps.sum(), plo.min() if nch else np.inf, phi.max() if nch else -np.inf
+
+
+@njit(cache=True, parallel=True)
+def _row_stats_parallel(flat, rows):
+    return _row_stats(flat, rows)
+
+
+@njit(cache=True)
+def _row_stats_serial(flat, rows):
+    return _row_stats(flat, rows)
 
 
 @njit(cache=True, parallel=True)

@@ -90,6 +90,7 @@ class Simulation:
         self._pack: np.ndarray | None = None  # per-particle rows for the force loop
         self._work: np.ndarray | None = None  # the rows the last block event changed
         self._buffers: dict[str, np.ndarray] = {}  # block-event scratch (see _buffer)
+        self._known_drifts: tuple | None = None  # (lists, drifts, max) of this block event
         self._initialised = False
         p = particles
         ph = self.physics
@@ -305,6 +306,9 @@ class Simulation:
 
     def _drifts(self) -> tuple[np.ndarray, float]:
         nl = self.nlist
+        known = self._known_drifts
+        if known is not None and known[0] is nl:
+            return known[1], known[2]
         d = nb.drifts(self.particles.x, nl.x0, nl.period)
         return d, float(d.max()) if len(d) else 0.0
 
@@ -768,7 +772,9 @@ class Simulation:
         self.time = float(t_next) * self._tick
         np.equal(A["t1"], t_next, out=A["is_active"])
         self.active = np.flatnonzero(A["is_active"]).astype(np.int64)
-        self.ensure_neighbours()  # may re-sort the particles (and aux, active)
+        # may re-sort the particles (and aux, active); the positions stay as they are until the
+        # next event, so the density pass takes these drifts (while the lists are the same)
+        self._known_drifts = (self.nlist, *self.ensure_neighbours())
         A = self.aux
         # the state at t_now of the particles this event reads (the active ones and their
         # neighbours): predicted v and u, and density and h drifted from their last evaluation
@@ -778,7 +784,10 @@ class Simulation:
         rebuilds = self.n_rebuilds
         work = np.concatenate([self.active, touched])
         self._predict_block(work, elapsed)
-        self._kinematics(elapsed, work)  # may re-sort the particles, when an h outgrew its list
+        try:
+            self._kinematics(elapsed, work)  # may re-sort the particles, when an h outgrew its list
+        finally:
+            self._known_drifts = None
         A = self.aux
         if self.n_rebuilds != rebuilds:
             touched = self._touched()
@@ -885,6 +894,8 @@ class Simulation:
         except for the open-box extent, which is checked for every particle."""
         p = self.particles
 
+        known: dict[str, tuple[float, float, float]] = {}
+
         def stats(arr: np.ndarray) -> tuple[float, float, float]:
             # (sum, min, max) over the checked rows
             if rows is not None:
@@ -900,7 +911,8 @@ class Simulation:
             if arr.dtype.kind != "f" or arr.size == 0:
                 continue
             if rows is not None:
-                total = row_stats(arr, rows)[0]
+                known[name] = row_stats(arr, rows)
+                total = known[name][0]
             else:
                 with np.errstate(all="ignore"):
                     total = float(np.add.reduce(arr, axis=None))
@@ -911,15 +923,19 @@ class Simulation:
                 bad = bad.any(axis=1)
             if bad.any():  # else: a finite sum that overflowed
                 raise self._health_error(f"non-finite {name}", bad)
-        if p.n and stats(p.u)[1] < 0.0:
+
+        def stats_of(name: str) -> tuple[float, float, float]:
+            return known[name] if name in known else stats(getattr(p, name))
+
+        if p.n and stats_of("u")[1] < 0.0:
             raise self._health_error("negative internal energy u", p.u < 0.0, p.u)
-        if p.n and stats(p.rho)[1] <= 0.0 and self._initialised:
+        if p.n and stats_of("rho")[1] <= 0.0 and self._initialised:
             raise self._health_error("non-positive density rho", p.rho <= 0.0, p.rho)
         hy = self.config.hydro
-        if p.n and hy.h_min > 0.0 and stats(p.h)[1] < hy.h_min:
+        if p.n and hy.h_min > 0.0 and stats_of("h")[1] < hy.h_min:
             what = f"smoothing length below [hydro] h_min = {hy.h_min:.4g}: h"
             raise self._health_error(what, p.h < hy.h_min, p.h)
-        if p.n and math.isfinite(hy.h_max) and stats(p.h)[2] > hy.h_max:
+        if p.n and math.isfinite(hy.h_max) and stats_of("h")[2] > hy.h_max:
             what = f"smoothing length above [hydro] h_max = {hy.h_max:.4g}: h"
             raise self._health_error(what, p.h > hy.h_max, p.h)
         f = self.config.box.open_extent
