@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import lattice_box, sim_from_particles
 
-from lucy.kernels import get_kernel
+from lucy.kernels import KERNELS, get_kernel
 
 
 def _brute_density(x, m, h, box, kernel="cubic", dim=3):
@@ -61,6 +61,18 @@ def test_lattice_density_exact(kernel, hfact, tmp_path):
     rho = sim.particles.rho
     assert np.ptp(rho) < 1e-10  # all particles are equivalent
     assert abs(rho.mean() - 1.0) < 0.02
+
+
+@pytest.mark.parametrize("kernel", sorted(KERNELS))
+def test_each_kernel_sums_its_own_kernel(kernel, tmp_path):
+    """The density loop is compiled once per kernel (the id a constant): each copy sums its own
+    W (fixed h, jittered 2D box, against a brute-force sum of ``lucy.kernels``)."""
+    p, box = lattice_box(2, 16, jitter=0.3)
+    sim = sim_from_particles(p, box, tmp_path, hydro={"h_mode": "fixed", "kernel": kernel})
+    sim.compute_density()
+    q = sim.particles
+    want = _brute_density(q.x, q.m, q.h, box, kernel=kernel, dim=2)
+    np.testing.assert_allclose(q.rho, want, rtol=1e-12)
 
 
 def test_fixed_h_sums_without_iterating(tmp_path):

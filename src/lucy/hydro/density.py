@@ -15,12 +15,13 @@ so it is race-free and independent of the thread count.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 from numba import njit, prange
 
-from ..kernels import KERNELS, w_dw
+from ..kernels import w_dw
 from .forces import MASS, inverse_periods, separation
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
@@ -120,7 +121,7 @@ def _density(
     full,
     maxlen,
 ):
-    # the body of ``density`` (inlined into one compiled copy per kernel)
+    # the body of ``density`` (inlined into one compiled copy per kernel: _density_compiled)
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
@@ -195,10 +196,12 @@ def _density(
             ratio[a] = sums[6] * hd / rhoa if full else 1.0
 
 
-def _specialise(kid: int):
-    # ``density`` compiled with the kernel id a constant, so that w_dw inlines branch-free and
+@functools.cache
+def _density_compiled(kid: int):
+    # ``_density`` compiled with the kernel id a constant, so that w_dw inlines branch-free and
     # the pair loop vectorises (a run-time id in the loop blocks that); compiled (or loaded from
-    # the cache) on first use of each kernel
+    # numba's cache, which keys each copy by the id) on first use of each kernel, as in
+    # ``lucy.hydro.forces._forces_compiled``
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def density_kernel(
         active,
@@ -257,9 +260,6 @@ def _specialise(kid: int):
     return density_kernel
 
 
-_BY_KERNEL = [_specialise(kid) for kid in range(len(KERNELS))]
-
-
 def density(
     active,
     q,
@@ -304,7 +304,7 @@ def density(
     hmax[a] is the largest h the neighbour list of a can serve. flag[a] is set to NEED_LIST when
     h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
     """
-    _BY_KERNEL[kid](
+    _density_compiled(int(kid))(
         active,
         q,
         sgn,

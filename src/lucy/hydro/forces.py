@@ -388,7 +388,7 @@ def _forces(
     evolve_u,
     conduct,
 ):
-    # the body of ``forces`` (inlined into one compiled copy per kernel)
+    # the body of ``forces`` (inlined into one compiled copy per kernel and switch setting)
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
@@ -538,7 +538,7 @@ def forces(
     evolve_u,
 ) -> None:
     """Accelerations ``acc``, du/dt ``du`` and the signal maxima ``maxmu``, ``vsmax`` (see
-    ``signal_maxima``) of the active particles (in place), from the packed particle array ``q``
+    ``near_pairs``) of the active particles (in place), from the packed particle array ``q``
     (see ``pack``); ``maxlen`` >= the longest list. Two passes a particle, as in the density:
     the neighbours within either kernel (``_near``), then the pair terms of those only."""
     conduct = bool(alpha_u > 0.0 and evolve_u)
@@ -595,7 +595,7 @@ def _forces_block(
     evolve_u,
     conduct,
 ):
-    # the body of ``forces_block`` (inlined into one compiled copy per kernel)
+    # the body of ``forces_block`` (inlined into one compiled copy per kernel and setting)
     p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     nact = active.shape[0]
     chunk = 64
