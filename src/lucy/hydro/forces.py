@@ -287,7 +287,8 @@ def _pair(
     signal terms of ``_signal`` (mu from the Monaghan-Gingold viscosity only), and b's side of
     the same pair: a_b += m_a f (dx, dy, dz), du_b/dt += m_a dub (fr = m_b f); zeros outside
     both kernels. (A caller that takes only a's side leaves b's to dead-code elimination.)"""
-    # branch-free (with the switches compile-time constants the pair loop vectorises)
+    # branch-free (with the switches compile-time constants the pair loop vectorises). At most
+    # 30 arguments: CPython 3.11 passes a longer call as *args, which numba cannot inline.
     hb = q[b, H]
     rb2 = (support * hb) ** 2
     inside = 1.0 if r2 < max(ra2, rb2) else 0.0
