@@ -93,115 +93,12 @@ def _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz,
     return rs, drs, s_div, c0, c1, c2, rsg
 
 
-@njit(cache=True, inline="always")
-def _density(
-    active,
-    q,
-    sgn,
-    h,
-    rho,
-    omega,
-    divv,
-    curlv,
-    drho,
-    ratio,
-    flag,
-    span,
-    idx,
-    period,
-    hmax,
-    kid,
-    dim,
-    sigma,
-    support,
-    hfact,
-    tol,
-    maxiter,
-    mode,
-    full,
-    maxlen,
-):
-    # the body of ``density`` (inlined into one compiled copy per kernel: _density_compiled)
-    nact = active.shape[0]
-    chunk = 64
-    for ic in prange((nact + chunk - 1) // chunk):
-        bx = np.empty(maxlen)
-        by = np.empty(maxlen)
-        bz = np.empty(maxlen)
-        bb = np.empty(maxlen, dtype=np.int64)
-        for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
-            # density, h, Omega and the velocity derivatives of a (bx, by, bz, bb: scratch)
-            a = active[ia]
-            ha = h[a]
-            flag[a] = OK
-            ma = q[a, MASS]
-            hlo = 0.0
-            hhi = np.inf
-            converged = mode != MODE_GRADH
-            # one call site of _sums (it is inlined): the other modes leave after one pass
-            for _ in range(maxiter if mode == MODE_GRADH else 1):
-                sums = _sums(
-                    a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb
-                )
-                if mode != MODE_GRADH:
-                    break
-                hd = sigma / ha**dim
-                rs = sums[0] * hd
-                drs = sums[1] * hd / ha  # d rho_sum / dh
-                rh = ma * (hfact / ha) ** dim
-                f = rs - rh
-                # |rho_sum - rho_h| < d tol rho_h: h within tol (relative) of the root, as
-                # d rho_h / rho_h = -d dh / h (Phantom's tolh convention)
-                if abs(f) < dim * tol * rh:
-                    converged = True
-                    break
-                df = drs + dim * rh / ha
-                if f < 0.0:
-                    hlo = ha
-                else:
-                    hhi = ha
-                hnew = ha - f / df if df > 0.0 else -1.0
-                if not (hnew > hlo and hnew < hhi):
-                    # Newton left the bracket: bisect, or expand while no upper bound is known
-                    hnew = 0.5 * (hlo + hhi) if hhi < np.inf else 2.0 * ha
-                if hnew > hmax[a]:
-                    if ha >= hmax[a]:
-                        flag[a] = NEED_LIST
-                        break
-                    hnew = hmax[a]
-                ha = hnew
-            if not converged and flag[a] == OK:
-                flag[a] = NOT_CONVERGED
-            h[a] = ha
-            hd = sigma / ha**dim
-            g = hd / ha  # sigma h^-(d+1): dW/dr = g dw
-            if mode == MODE_CONTINUITY:
-                om = 1.0
-                rhoa = rho[a]
-            else:
-                rhoa = sums[0] * hd
-                if mode == MODE_GRADH:
-                    # Omega = 1 + h/(d rho) sum_b m_b dW_ab/dh   (dh/drho = -h/(d rho))
-                    om = 1.0 + ha / (dim * rhoa) * (sums[1] * g)
-                else:
-                    om = 1.0
-                rho[a] = rhoa
-            omega[a] = om
-            drho[a] = g * sums[2]
-            inv = g / (om * rhoa)
-            divv[a] = -inv * sums[2]
-            curlv[a, 0] = inv * sums[3]
-            curlv[a, 1] = inv * sums[4]
-            curlv[a, 2] = inv * sums[5]
-            ratio[a] = sums[6] * hd / rhoa if full else 1.0
-
-
 @functools.cache
 def _density_compiled(kid: int):
-    # ``_density`` compiled with the kernel id a constant, so that w_dw inlines branch-free and
-    # the pair loop vectorises (a run-time id in the loop blocks that); compiled (or loaded from
-    # numba's cache, which keys each copy by the id) on first use of each kernel, as in
-    # ``lucy.hydro.forces._forces_compiled``
+    # ``density`` compiled with the kernel id a (closure) constant, so that w_dw inlines
+    # branch-free and the pair loop vectorises (a run-time id in the loop blocks that); compiled
+    # (or loaded from numba's cache, which keys each copy by the id) on first use of each
+    # kernel, as in ``lucy.hydro.forces._forces_compiled``
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def density_kernel(
         active,
@@ -229,33 +126,78 @@ def _density_compiled(kid: int):
         full,
         maxlen,
     ):
-        _density(
-            active,
-            q,
-            sgn,
-            h,
-            rho,
-            omega,
-            divv,
-            curlv,
-            drho,
-            ratio,
-            flag,
-            span,
-            idx,
-            period,
-            hmax,
-            kid,
-            dim,
-            sigma,
-            support,
-            hfact,
-            tol,
-            maxiter,
-            mode,
-            full,
-            maxlen,
-        )
+        nact = active.shape[0]
+        chunk = 64
+        for ic in prange((nact + chunk - 1) // chunk):
+            bx = np.empty(maxlen)
+            by = np.empty(maxlen)
+            bz = np.empty(maxlen)
+            bb = np.empty(maxlen, dtype=np.int64)
+            for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
+                # density, h, Omega and the velocity derivatives of a (bx, by, bz, bb: scratch)
+                a = active[ia]
+                ha = h[a]
+                flag[a] = OK
+                ma = q[a, MASS]
+                hlo = 0.0
+                hhi = np.inf
+                converged = mode != MODE_GRADH
+                # one call site of _sums (it is inlined): the other modes leave after one pass
+                for _ in range(maxiter if mode == MODE_GRADH else 1):
+                    sums = _sums(
+                        a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb
+                    )
+                    if mode != MODE_GRADH:
+                        break
+                    hd = sigma / ha**dim
+                    rs = sums[0] * hd
+                    drs = sums[1] * hd / ha  # d rho_sum / dh
+                    rh = ma * (hfact / ha) ** dim
+                    f = rs - rh
+                    # |rho_sum - rho_h| < d tol rho_h: h within tol (relative) of the root, as
+                    # d rho_h / rho_h = -d dh / h (Phantom's tolh convention)
+                    if abs(f) < dim * tol * rh:
+                        converged = True
+                        break
+                    df = drs + dim * rh / ha
+                    if f < 0.0:
+                        hlo = ha
+                    else:
+                        hhi = ha
+                    hnew = ha - f / df if df > 0.0 else -1.0
+                    if not (hnew > hlo and hnew < hhi):
+                        # Newton left the bracket: bisect, or expand while no upper bound is known
+                        hnew = 0.5 * (hlo + hhi) if hhi < np.inf else 2.0 * ha
+                    if hnew > hmax[a]:
+                        if ha >= hmax[a]:
+                            flag[a] = NEED_LIST
+                            break
+                        hnew = hmax[a]
+                    ha = hnew
+                if not converged and flag[a] == OK:
+                    flag[a] = NOT_CONVERGED
+                h[a] = ha
+                hd = sigma / ha**dim
+                g = hd / ha  # sigma h^-(d+1): dW/dr = g dw
+                if mode == MODE_CONTINUITY:
+                    om = 1.0
+                    rhoa = rho[a]
+                else:
+                    rhoa = sums[0] * hd
+                    if mode == MODE_GRADH:
+                        # Omega = 1 + h/(d rho) sum_b m_b dW_ab/dh   (dh/drho = -h/(d rho))
+                        om = 1.0 + ha / (dim * rhoa) * (sums[1] * g)
+                    else:
+                        om = 1.0
+                    rho[a] = rhoa
+                omega[a] = om
+                drho[a] = g * sums[2]
+                inv = g / (om * rhoa)
+                divv[a] = -inv * sums[2]
+                curlv[a, 0] = inv * sums[3]
+                curlv[a, 1] = inv * sums[4]
+                curlv[a, 2] = inv * sums[5]
+                ratio[a] = sums[6] * hd / rhoa if full else 1.0
 
     return density_kernel
 

@@ -365,111 +365,9 @@ def _pair(
     return mb * fr, dua * inside, mu * inside, vs * inside, fr, dub * inside
 
 
-@njit(cache=True, inline="always")
-def _forces(
-    active,
-    q,
-    acc,
-    du,
-    maxmu,
-    vsmax,
-    span,
-    idx,
-    period,
-    maxlen,
-    kid,
-    dim,
-    sigma,
-    support,
-    gradh,
-    energy_form,
-    visc_form,
-    beta,
-    alpha_u,
-    evolve_u,
-    conduct,
-):
-    # the body of ``forces`` (inlined into one compiled copy per kernel and switch setting)
-    nact = active.shape[0]
-    chunk = 64
-    for ic in prange((nact + chunk - 1) // chunk):
-        bx = np.empty(maxlen)
-        by = np.empty(maxlen)
-        bz = np.empty(maxlen)
-        bb = np.empty(maxlen, dtype=np.int64)
-        smu = np.empty(maxlen)
-        svs = np.empty(maxlen)
-        for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
-            a = active[ia]
-            ha = q[a, H]
-            hainv = q[a, HINV]
-            ga = sigma * _ipow(hainv, dim + 1)
-            ra2 = (support * ha) ** 2
-            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
-            ax = 0.0
-            ay = 0.0
-            az = 0.0
-            dua = 0.0
-            mm = 0.0
-            vm = 0.0
-            for t in range(nc):
-                dx = bx[t]
-                dy = by[t]
-                dz = bz[t]
-                fr, dup, mu, vs, _, _ = _pair(
-                    q,
-                    bb[t],
-                    dx,
-                    dy,
-                    dz,
-                    dx * dx + dy * dy + dz * dz,
-                    ha,
-                    hainv,
-                    ga,
-                    ra2,
-                    q[a, RHO],
-                    q[a, PRES],
-                    q[a, CS],
-                    q[a, UINT],
-                    q[a, ALPHA],
-                    q[a, BAL],
-                    q[a, IOR2],
-                    q[a, 3],
-                    q[a, 4],
-                    q[a, 5],
-                    kid,
-                    dim,
-                    sigma,
-                    support,
-                    gradh,
-                    energy_form,
-                    visc_form,
-                    beta,
-                    alpha_u,
-                    conduct,
-                )
-                ax -= fr * dx
-                ay -= fr * dy
-                az -= fr * dz
-                dua += dup
-                # the signal terms to scratch, their maxima after the loop: a max reduction
-                # (without fast-math's no-NaN flag) keeps the pair loop from vectorising
-                smu[t] = mu
-                svs[t] = vs
-            for t in range(nc):
-                mm = max(mm, smu[t])
-                vm = max(vm, svs[t])
-            acc[a, 0] = ax
-            acc[a, 1] = ay
-            acc[a, 2] = az
-            du[a] = dua if evolve_u else 0.0
-            maxmu[a] = mm
-            vsmax[a] = vm
-
-
 @functools.cache
 def _forces_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
-    # ``_forces`` compiled with the kernel id and the discrete switches constants, so that
+    # ``forces`` compiled with the kernel id and the discrete switches constants (closure), so that
     # w_dw inlines branch-free and the pair loop carries no run-time switch; compiled (or loaded
     # from numba's cache, which keys each copy by these values) on first use of each setting
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -489,29 +387,81 @@ def _forces_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct)
         beta,
         alpha_u,
     ):
-        _forces(
-            active,
-            q,
-            acc,
-            du,
-            maxmu,
-            vsmax,
-            span,
-            idx,
-            period,
-            maxlen,
-            kid,
-            dim,
-            sigma,
-            support,
-            gradh,
-            energy_form,
-            visc_form,
-            beta,
-            alpha_u,
-            evolve_u,
-            conduct,
-        )
+        nact = active.shape[0]
+        chunk = 64
+        for ic in prange((nact + chunk - 1) // chunk):
+            bx = np.empty(maxlen)
+            by = np.empty(maxlen)
+            bz = np.empty(maxlen)
+            bb = np.empty(maxlen, dtype=np.int64)
+            smu = np.empty(maxlen)
+            svs = np.empty(maxlen)
+            for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
+                a = active[ia]
+                ha = q[a, H]
+                hainv = q[a, HINV]
+                ga = sigma * _ipow(hainv, dim + 1)
+                ra2 = (support * ha) ** 2
+                nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
+                ax = 0.0
+                ay = 0.0
+                az = 0.0
+                dua = 0.0
+                mm = 0.0
+                vm = 0.0
+                for t in range(nc):
+                    dx = bx[t]
+                    dy = by[t]
+                    dz = bz[t]
+                    fr, dup, mu, vs, _, _ = _pair(
+                        q,
+                        bb[t],
+                        dx,
+                        dy,
+                        dz,
+                        dx * dx + dy * dy + dz * dz,
+                        ha,
+                        hainv,
+                        ga,
+                        ra2,
+                        q[a, RHO],
+                        q[a, PRES],
+                        q[a, CS],
+                        q[a, UINT],
+                        q[a, ALPHA],
+                        q[a, BAL],
+                        q[a, IOR2],
+                        q[a, 3],
+                        q[a, 4],
+                        q[a, 5],
+                        kid,
+                        dim,
+                        sigma,
+                        support,
+                        gradh,
+                        energy_form,
+                        visc_form,
+                        beta,
+                        alpha_u,
+                        conduct,
+                    )
+                    ax -= fr * dx
+                    ay -= fr * dy
+                    az -= fr * dz
+                    dua += dup
+                    # the signal terms to scratch, their maxima after the loop: a max reduction
+                    # (without fast-math's no-NaN flag) keeps the pair loop from vectorising
+                    smu[t] = mu
+                    svs[t] = vs
+                for t in range(nc):
+                    mm = max(mm, smu[t])
+                    vm = max(vm, svs[t])
+                acc[a, 0] = ax
+                acc[a, 1] = ay
+                acc[a, 2] = az
+                du[a] = dua if evolve_u else 0.0
+                maxmu[a] = mm
+                vsmax[a] = vm
 
     return forces_kernel
 
@@ -563,179 +513,9 @@ def forces(
     )
 
 
-@njit(cache=True, inline="always")
-def _forces_block(
-    active,
-    is_active,
-    q,
-    t0,
-    t1,
-    t_now,
-    tick,
-    acc,
-    du,
-    dv,
-    dv_open,
-    du_imp,
-    du_open,
-    ub,
-    near,
-    nn,
-    rec_off,
-    rec,
-    period,
-    kid,
-    dim,
-    sigma,
-    support,
-    gradh,
-    energy_form,
-    visc_form,
-    beta,
-    alpha_u,
-    evolve_u,
-    conduct,
-):
-    # the body of ``forces_block`` (inlined into one compiled copy per kernel and setting)
-    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
-    nact = active.shape[0]
-    chunk = 64
-    for ich in prange((nact + chunk - 1) // chunk):
-        # scratch for the inactive neighbours' impulses, sized to the chunk's longest list
-        lo = ich * chunk
-        hi = min(nact, (ich + 1) * chunk)
-        m = 1
-        for ic in range(lo, hi):
-            m = max(m, nn[ic])
-        sx = np.empty(m)
-        sy = np.empty(m)
-        sz = np.empty(m)
-        skf = np.empty(m)
-        shf = np.empty(m)
-        sku = np.empty(m)
-        shu = np.empty(m)
-        for ic in range(lo, hi):
-            c = active[ic]
-            mc = q[c, MASS]
-            hc = q[c, H]
-            hcinv = q[c, HINV]
-            gc = sigma * _ipow(hcinv, dim + 1)
-            rc2 = (support * hc) ** 2
-            base = ub[ic]
-            xc0 = q[c, 0]
-            xc1 = q[c, 1]
-            xc2 = q[c, 2]
-            t0c = t0[c]
-            t1c = t1[c]
-            j = rec_off[ic]
-            ax = 0.0
-            ay = 0.0
-            az = 0.0
-            duc = 0.0
-            ix = 0.0
-            iy = 0.0
-            iz = 0.0
-            iu = 0.0
-            ox = 0.0
-            oy = 0.0
-            oz = 0.0
-            ou = 0.0
-            # the separations as ``_near`` computed them, then the pair terms (as in ``forces``:
-            # a pair loop without the periodic wrap vectorises)
-            for t in range(nn[ic]):
-                sx[t], sy[t], sz[t] = separation(
-                    xc0, xc1, xc2, q, near[base + t], p0, p1, p2, i0, i1, i2
-                )
-            for t in range(nn[ic]):
-                d = near[base + t]
-                dx = sx[t]
-                dy = sy[t]
-                dz = sz[t]
-                r2 = dx * dx + dy * dy + dz * dz
-                fr, dup, _, _, fab, dub = _pair(
-                    q,
-                    d,
-                    dx,
-                    dy,
-                    dz,
-                    r2,
-                    hc,
-                    hcinv,
-                    gc,
-                    rc2,
-                    q[c, RHO],
-                    q[c, PRES],
-                    q[c, CS],
-                    q[c, UINT],
-                    q[c, ALPHA],
-                    q[c, BAL],
-                    q[c, IOR2],
-                    q[c, 3],
-                    q[c, 4],
-                    q[c, 5],
-                    kid,
-                    dim,
-                    sigma,
-                    support,
-                    gradh,
-                    energy_form,
-                    visc_form,
-                    beta,
-                    alpha_u,
-                    conduct,
-                )
-                ax -= fr * dx
-                ay -= fr * dy
-                az -= fr * dz
-                duc += dup
-                tau_m = t_now - max(t0c, t0[d])
-                tau_p = min(t1c, t1[d]) - t_now
-                half_p = 0.5 * tau_p * tick
-                kap = 0.5 * (tau_m + tau_p) * tick
-                ix -= kap * fr * dx
-                iy -= kap * fr * dy
-                iz -= kap * fr * dz
-                iu += kap * dup
-                ox -= half_p * fr * dx
-                oy -= half_p * fr * dy
-                oz -= half_p * fr * dz
-                ou += half_p * dup
-                # d's side of the pair, its impulse kappa m_c f (dx, dy, dz), to scratch (this
-                # loop vectorises); the records of the inactive d after it
-                frd = mc * fab
-                dud = mc * dub
-                skf[t] = kap * frd
-                shf[t] = half_p * frd
-                sku[t] = kap * dud
-                shu[t] = half_p * dud
-            for t in range(nn[ic]):
-                if is_active[near[base + t]] == 0:
-                    rec[j, 0] = skf[t] * sx[t]
-                    rec[j, 1] = skf[t] * sy[t]
-                    rec[j, 2] = skf[t] * sz[t]
-                    rec[j, 3] = sku[t]
-                    rec[j, 4] = shf[t] * sx[t]
-                    rec[j, 5] = shf[t] * sy[t]
-                    rec[j, 6] = shf[t] * sz[t]
-                    rec[j, 7] = shu[t]
-                    j += 1
-            acc[c, 0] = ax
-            acc[c, 1] = ay
-            acc[c, 2] = az
-            du[c] = duc if evolve_u else 0.0
-            dv[c, 0] = ix
-            dv[c, 1] = iy
-            dv[c, 2] = iz
-            dv_open[c, 0] = ox
-            dv_open[c, 1] = oy
-            dv_open[c, 2] = oz
-            du_imp[c] = iu if evolve_u else 0.0
-            du_open[c] = ou if evolve_u else 0.0
-
-
 @functools.cache
 def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
-    # ``_forces_block`` compiled with the discrete switches constants (see ``_forces_compiled``)
+    # ``forces_block`` compiled with the discrete switches constants (see ``_forces_compiled``)
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def forces_block_kernel(
         active,
@@ -762,38 +542,140 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
         beta,
         alpha_u,
     ):
-        _forces_block(
-            active,
-            is_active,
-            q,
-            t0,
-            t1,
-            t_now,
-            tick,
-            acc,
-            du,
-            dv,
-            dv_open,
-            du_imp,
-            du_open,
-            ub,
-            near,
-            nn,
-            rec_off,
-            rec,
-            period,
-            kid,
-            dim,
-            sigma,
-            support,
-            gradh,
-            energy_form,
-            visc_form,
-            beta,
-            alpha_u,
-            evolve_u,
-            conduct,
-        )
+        p0, p1, p2, i0, i1, i2 = inverse_periods(period)
+        nact = active.shape[0]
+        chunk = 64
+        for ich in prange((nact + chunk - 1) // chunk):
+            # scratch for the inactive neighbours' impulses, sized to the chunk's longest list
+            lo = ich * chunk
+            hi = min(nact, (ich + 1) * chunk)
+            m = 1
+            for ic in range(lo, hi):
+                m = max(m, nn[ic])
+            sx = np.empty(m)
+            sy = np.empty(m)
+            sz = np.empty(m)
+            skf = np.empty(m)
+            shf = np.empty(m)
+            sku = np.empty(m)
+            shu = np.empty(m)
+            for ic in range(lo, hi):
+                c = active[ic]
+                mc = q[c, MASS]
+                hc = q[c, H]
+                hcinv = q[c, HINV]
+                gc = sigma * _ipow(hcinv, dim + 1)
+                rc2 = (support * hc) ** 2
+                base = ub[ic]
+                xc0 = q[c, 0]
+                xc1 = q[c, 1]
+                xc2 = q[c, 2]
+                t0c = t0[c]
+                t1c = t1[c]
+                j = rec_off[ic]
+                ax = 0.0
+                ay = 0.0
+                az = 0.0
+                duc = 0.0
+                ix = 0.0
+                iy = 0.0
+                iz = 0.0
+                iu = 0.0
+                ox = 0.0
+                oy = 0.0
+                oz = 0.0
+                ou = 0.0
+                # the separations as ``_near`` computed them, then the pair terms (as in ``forces``:
+                # a pair loop without the periodic wrap vectorises)
+                for t in range(nn[ic]):
+                    sx[t], sy[t], sz[t] = separation(
+                        xc0, xc1, xc2, q, near[base + t], p0, p1, p2, i0, i1, i2
+                    )
+                for t in range(nn[ic]):
+                    d = near[base + t]
+                    dx = sx[t]
+                    dy = sy[t]
+                    dz = sz[t]
+                    r2 = dx * dx + dy * dy + dz * dz
+                    fr, dup, _, _, fab, dub = _pair(
+                        q,
+                        d,
+                        dx,
+                        dy,
+                        dz,
+                        r2,
+                        hc,
+                        hcinv,
+                        gc,
+                        rc2,
+                        q[c, RHO],
+                        q[c, PRES],
+                        q[c, CS],
+                        q[c, UINT],
+                        q[c, ALPHA],
+                        q[c, BAL],
+                        q[c, IOR2],
+                        q[c, 3],
+                        q[c, 4],
+                        q[c, 5],
+                        kid,
+                        dim,
+                        sigma,
+                        support,
+                        gradh,
+                        energy_form,
+                        visc_form,
+                        beta,
+                        alpha_u,
+                        conduct,
+                    )
+                    ax -= fr * dx
+                    ay -= fr * dy
+                    az -= fr * dz
+                    duc += dup
+                    tau_m = t_now - max(t0c, t0[d])
+                    tau_p = min(t1c, t1[d]) - t_now
+                    half_p = 0.5 * tau_p * tick
+                    kap = 0.5 * (tau_m + tau_p) * tick
+                    ix -= kap * fr * dx
+                    iy -= kap * fr * dy
+                    iz -= kap * fr * dz
+                    iu += kap * dup
+                    ox -= half_p * fr * dx
+                    oy -= half_p * fr * dy
+                    oz -= half_p * fr * dz
+                    ou += half_p * dup
+                    # d's side of the pair, its impulse kappa m_c f (dx, dy, dz), to scratch (this
+                    # loop vectorises); the records of the inactive d after it
+                    frd = mc * fab
+                    dud = mc * dub
+                    skf[t] = kap * frd
+                    shf[t] = half_p * frd
+                    sku[t] = kap * dud
+                    shu[t] = half_p * dud
+                for t in range(nn[ic]):
+                    if is_active[near[base + t]] == 0:
+                        rec[j, 0] = skf[t] * sx[t]
+                        rec[j, 1] = skf[t] * sy[t]
+                        rec[j, 2] = skf[t] * sz[t]
+                        rec[j, 3] = sku[t]
+                        rec[j, 4] = shf[t] * sx[t]
+                        rec[j, 5] = shf[t] * sy[t]
+                        rec[j, 6] = shf[t] * sz[t]
+                        rec[j, 7] = shu[t]
+                        j += 1
+                acc[c, 0] = ax
+                acc[c, 1] = ay
+                acc[c, 2] = az
+                du[c] = duc if evolve_u else 0.0
+                dv[c, 0] = ix
+                dv[c, 1] = iy
+                dv[c, 2] = iz
+                dv_open[c, 0] = ox
+                dv_open[c, 1] = oy
+                dv_open[c, 2] = oz
+                du_imp[c] = iu if evolve_u else 0.0
+                du_open[c] = ou if evolve_u else 0.0
 
     return forces_block_kernel
 
