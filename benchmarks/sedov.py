@@ -1,6 +1,6 @@
 """3D Sedov-Taylor blast: global against individual (block) timesteps.
 
-    python benchmarks/sedov.py [--n 64] [--t-end 0.1] [--threads 2]
+    python benchmarks/sedov.py [--n 64] [--t-end 0.1] [--threads 2] [--events]
 
 Runs the built-in ``sedov`` problem (gamma = 5/3, E = 1, rho = 1, hcp lattice of ~n^3 particles)
 to t_end twice, with ``time.stepping = "global"`` and ``"individual"``, and prints for each the
@@ -8,7 +8,8 @@ wall and CPU time, steps, particle-updates (single-particle density + force eval
 updates per second, and the shock-radius error against Sedov-Taylor (``lucy.verify.sedov``:
 R_fit, the kernel-smoothed self-similar profile fitted to the particles; R_mass, the radius of
 the shocked mass; also the peak- and half-height radii) and the total-energy error. The numba
-compile is done on a tiny run first.
+compile is done on a tiny run first. ``--events``: the block events of the individual run by
+their number of active particles (events, updates, wall time, time per update, list builds).
 """
 
 from __future__ import annotations
@@ -17,8 +18,11 @@ import argparse
 import tempfile
 import time
 
+#: the classes of --events: block events with active particles in [lo, hi)
+EVENT_BINS = (0, 1000, 5000, 20000, 65000, 10**12)
 
-def run(n: int, t_end: float, stepping: str) -> dict:
+
+def run(n: int, t_end: float, stepping: str, events: bool = False) -> dict:
     from lucy.setups import sedov
     from lucy.simulation import Simulation
     from lucy.verify.sedov import measure
@@ -34,6 +38,16 @@ def run(n: int, t_end: float, stepping: str) -> dict:
         ],
         outdir=out,
     )
+    log = []
+    if events and stepping == "individual":
+        block_event = sim._block_event
+
+        def timed() -> None:
+            t, nb = time.perf_counter(), sim.n_rebuilds
+            block_event()
+            log.append((len(sim.active), time.perf_counter() - t, sim.n_rebuilds - nb))
+
+        sim._block_event = timed
     w0, c0 = time.perf_counter(), time.process_time()
     summary = sim.run(progress=False, quiet=True)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
@@ -52,7 +66,22 @@ def run(n: int, t_end: float, stepping: str) -> dict:
         "woken": sim.n_woken,
         "dE": summary["energy_drift"],
         **{k.replace("err_", "R_"): v for k, v in m.items() if k.startswith("err_")},
+        "events": log,
     }
+
+
+def print_events(log: list) -> None:
+    """Block events by active count: where the time of a block-step run goes."""
+    print("  active particles   events   updates   wall (s)   us/update   with a list build")
+    for lo, hi in zip(EVENT_BINS[:-1], EVENT_BINS[1:], strict=True):
+        rows = [e for e in log if lo <= e[0] < hi]
+        upd = sum(e[0] for e in rows)
+        wall = sum(e[1] for e in rows)
+        label = f"[{lo}, {hi})" if hi < EVENT_BINS[-1] else f">= {lo}"
+        print(
+            f"  {label:>16s} {len(rows):8d} {upd:9.3g} {wall:10.2f} "
+            f"{1e6 * wall / max(upd, 1):11.2f} {sum(e[2] > 0 for e in rows):19d}"
+        )
 
 
 def main() -> None:
@@ -60,6 +89,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=64)
     ap.add_argument("--t-end", type=float, default=0.1)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--events", action="store_true", help="time the individual run's events")
     args = ap.parse_args()
     import numba
 
@@ -72,7 +102,7 @@ def main() -> None:
         f"lucy {lucy.__version__}, numba {numba.__version__}, {numba.get_num_threads()} "
         f"threads; 3D Sedov n = {args.n}, t_end = {args.t_end}"
     )
-    rows = [run(args.n, args.t_end, s) for s in ("global", "individual")]
+    rows = [run(args.n, args.t_end, s, args.events) for s in ("global", "individual")]
     for r in rows:
         errs = ", ".join(f"{k} {100 * r[k]:+.2f}%" for k in r if k.startswith("R_"))
         print(
@@ -82,6 +112,8 @@ def main() -> None:
             f"{r['woken']} woken; shock radius: {errs}; energy error {r['dE']:+.2e}"
         )
     g, i = rows
+    if args.events:
+        print_events(i["events"])
     print(
         f"individual / global: wall time x{i['wall'] / g['wall']:.3f} "
         f"(speed-up {g['wall'] / i['wall']:.2f}), updates x{i['updates'] / g['updates']:.3f}"
