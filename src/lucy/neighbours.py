@@ -434,6 +434,12 @@ def _lazy_cells(
         iL0 = 1.0 / L0 if L0 > 0.0 else 0.0
         iL1 = 1.0 / L1 if L1 > 0.0 else 0.0
         iL2 = 1.0 / L2 if L2 > 0.0 else 0.0
+        blo0 = lo[0] + cc0 * width[0]
+        blo1 = lo[1] + cc1 * width[1]
+        blo2 = lo[2] + cc2 * width[2]
+        bhi0 = blo0 + width[0]
+        bhi1 = blo1 + width[1]
+        bhi2 = blo2 + width[2]
         cx = np.empty(0)
         cy = np.empty(0)
         cz = np.empty(0)
@@ -465,6 +471,27 @@ def _lazy_cells(
                         c = rank[cl]
                         b0 = cell_start[c]
                         b1 = cell_start[c + 1]
+                        if d2 * d2 + d1 * d1 + d0 * d0 >= rown * rown:
+                            # beyond every radius of this cell: only the b whose own radius
+                            # reaches the cell's box can pair with it
+                            for b in range(b0, b1):
+                                bx = x0[b, 0] + s0
+                                by = x0[b, 1] + s1
+                                bz = x0[b, 2] + s2
+                                e0 = 0.0 if full0 else max(blo0 - bx, bx - bhi0, 0.0)
+                                e1 = 0.0 if full1 else max(blo1 - by, by - bhi1, 0.0)
+                                e2 = 0.0 if full2 else max(blo2 - bz, bz - bhi2, 0.0)
+                                rb2 = radius[b] * radius[b]
+                                if e0 * e0 + e1 * e1 + e2 * e2 >= rb2:
+                                    continue
+                                if sweep == 1:
+                                    cx[nc] = bx
+                                    cy[nc] = by
+                                    cz[nc] = bz
+                                    cr2[nc] = rb2
+                                    cid[nc] = b
+                                nc += 1
+                            continue
                         if sweep == 1:
                             for b in range(b0, b1):
                                 cx[nc + b - b0] = x0[b, 0] + s0
