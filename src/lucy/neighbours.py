@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .box import Box
+from .box import Box, _wrap_value
 
 INDEX = np.int32  # neighbour indices: half the memory traffic of int64, N < 2**31
 
@@ -592,6 +592,51 @@ def drifts(x, x0, period):
         dz = min_image(x[a, 2] - x0[a, 2], period[2])
         d[a] = math.sqrt(dx * dx + dy * dy + dz * dz)
     return d
+
+
+@njit(cache=True, parallel=True)
+def drift_check(x, v, dt, lo, box_period, dim, x0, period, h, support, radius, d):
+    """Drift and list check in one pass (block timesteps): x += dt v (wrapped into the box on
+    its periodic axes, ``box_period``), d_a = |x_a - x0_a| (minimum image, ``period`` of the
+    lists). Returns (max_a d_a, min_a (R_a - support h_a - d_a)): the lists are valid (as
+    ``lists_valid``) while the second is >= the first."""
+    n = x.shape[0]
+    dmax = 0.0
+    margin = np.inf
+    for a in prange(n):
+        for k in range(3):
+            y = x[a, k] + dt * v[a, k]
+            if k < dim and box_period[k] > 0.0:
+                y = _wrap_value(y, lo[k], box_period[k])
+            x[a, k] = y
+        dx = min_image(x[a, 0] - x0[a, 0], period[0])
+        dy = min_image(x[a, 1] - x0[a, 1], period[1])
+        dz = min_image(x[a, 2] - x0[a, 2], period[2])
+        da = math.sqrt(dx * dx + dy * dy + dz * dz)
+        d[a] = da
+        dmax = max(dmax, da)
+        margin = min(margin, radius[a] - support * h[a] - da)
+    return dmax, margin
+
+
+@njit(cache=True, parallel=True)
+def lists_valid_rows(rows, h, support, radius, d, dmax):
+    """``lists_valid`` for the particles ``rows`` only (those whose h changed)."""
+    bad = 0
+    for i in prange(rows.shape[0]):
+        a = rows[i]
+        if support * h[a] + d[a] + dmax > radius[a]:
+            bad += 1
+    return bad == 0
+
+
+@njit(cache=True, parallel=True)
+def search_hmax(active, radius, d, dmax, support, out):
+    """out[a] = (R_a - d_a - max_b d_b) / support for the active a: the largest h that the list
+    of a serves now (``lists_valid``)."""
+    for ia in prange(active.shape[0]):
+        a = active[ia]
+        out[a] = (radius[a] - d[a] - dmax) / support
 
 
 @njit(cache=True, parallel=True)

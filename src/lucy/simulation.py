@@ -16,6 +16,7 @@ import time as _time
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 
 from . import eos as eos_mod
@@ -90,7 +91,8 @@ class Simulation:
         self._pack: np.ndarray | None = None  # per-particle rows for the force loop
         self._work: np.ndarray | None = None  # the rows the last block event changed
         self._buffers: dict[str, np.ndarray] = {}  # block-event scratch (see _buffer)
-        self._known_drifts: tuple | None = None  # (lists, drifts, max) of this block event
+        # (lists, drifts, max drift, rows whose h changed since the check) of this block event
+        self._known_drifts: tuple | None = None
         self._initialised = False
         p = particles
         ph = self.physics
@@ -315,11 +317,20 @@ class Simulation:
     def ensure_neighbours(self) -> tuple[np.ndarray, float]:
         """Rebuild the lists unless they still cover every particle's support; returns every
         particle's drift since the build and the largest."""
-        if self.nlist is None or self.nlist.n != self.particles.n:
+        nl = self.nlist
+        if nl is None or nl.n != self.particles.n:
             self.rebuild_neighbours()
             return self._drifts()
-        d, dmax = self._drifts()
-        if not nb.lists_valid(self.particles.h, self.physics.support, self.nlist.radius, d, dmax):
+        known = self._known_drifts
+        h, support = self.particles.h, self.physics.support
+        if known is not None and known[0] is nl:
+            # a block event checked every list at its drift: only the h changed since
+            d, dmax, rows = known[1], known[2], known[3]
+            valid = nb.lists_valid_rows(rows, h, support, nl.radius, d, dmax)
+        else:
+            d, dmax = self._drifts()
+            valid = nb.lists_valid(h, support, nl.radius, d, dmax)
+        if not valid:
             self.rebuild_neighbours()
             return self._drifts()
         return d, dmax
@@ -339,20 +350,21 @@ class Simulation:
         n_builds = self.n_rebuilds
         for _ in range(12):
             d, dmax = self.ensure_neighbours()
-            self._lists_of(self.active)
+            act = self.active
+            self._lists_of(act)
             nl = self.nlist
-            hmax = (nl.radius - d - dmax) / ph.support
+            hmax = self._buffer("hmax", p.n, np.float64)  # read for the active particles only
+            nb.search_hmax(act, nl.radius, d, dmax, ph.support, hmax)
             # the sign-weighted sum (Cullen & Dehnen 2010, eq. 17) serves only their switch
             sgn = np.sign(p.divv_prev) if ph.alpha_switch == SWITCH_CD else p.m
             q = self._pack_array()
             if rows is None or self.n_rebuilds != n_builds:
                 rows = None  # a rebuild re-sorted the particles: pack every row
             frc.pack_kinematics(self._rows(rows), p.x, p.v, p.m, q)
-            # the density sets the flags of the active particles only; the others must not keep
-            # a stale flag (a rebuild re-sorts the particles, and the flags with them)
-            self._flag.fill(dens.OK)
+            # the density sets the flags of the active particles only (the others' are stale:
+            # not read)
             dens.density(
-                self.active,
+                act,
                 q,
                 sgn,
                 p.h,
@@ -378,15 +390,17 @@ class Simulation:
                 full,
                 nl.max_length,
             )
-            need = self._flag == dens.NEED_LIST
-            if not need.any():
+            need = act[self._flag[act] == dens.NEED_LIST]
+            if not len(need):
                 break
-            self.rebuild_neighbours(grow=np.where(need, 1.5, 1.0))
+            grow = np.ones(p.n)
+            grow[need] = 1.5
+            self.rebuild_neighbours(grow=grow)
         else:
             raise HealthError("smoothing lengths keep outgrowing the neighbour lists")
-        bad = self._flag == dens.NOT_CONVERGED
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
+        bad = act[self._flag[act] == dens.NOT_CONVERGED]
+        if len(bad):
+            i = int(np.sort(bad)[0])
             raise HealthError(
                 f"h-rho iteration did not converge for particle "
                 f"{int(p.ids[i])} at t = {self.time:.6g} (h = {p.h[i]:.4g})"
@@ -618,8 +632,8 @@ class Simulation:
         # with the inactive ones too: d's lists are not needed) and the signal maxima
         ub = np.zeros(len(active) + 1, dtype=np.int64)
         np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
-        near = self._buffer("near", int(ub[-1]))
-        cross = self._buffer("cross", int(ub[-1]))
+        near = self._buffer("near", int(ub[-1]), nb.INDEX)
+        cross = self._buffer("cross", int(ub[-1]), nb.INDEX)
         nn = np.empty(len(active), dtype=np.int64)
         nown = np.empty(len(active), dtype=np.int64)
         cnt = np.empty(len(active), dtype=np.int64)
@@ -677,6 +691,7 @@ class Simulation:
                     A["t1"],
                     t_now,
                     np.int64(lim),
+                    numba.get_num_threads(),
                 )
             )
         rec = self._buffer("rec", 8 * int(rec_off[-1]), np.float64).reshape(-1, 8)
@@ -714,6 +729,7 @@ class Simulation:
             A["du_imp"],
             A["du_open"],
             ph.evolve_u,
+            numba.get_num_threads(),
         )
         ts.apply_impulses(
             work,
@@ -754,11 +770,23 @@ class Simulation:
     def _touched(self) -> np.ndarray:
         """The inactive neighbours of the active particles (the lists of the active ones made,
         when lazy; the pair loops need no list of an inactive particle)."""
-        self._lists_of(self.active)
+        act = self.active
+        self._lists_of(act)
         nl = self.nlist
-        flag = np.zeros(self.particles.n, dtype=np.int8)
-        ts.mark_touched(self.active, self.aux["is_active"], nl.span, nl.idx, flag)
-        return np.flatnonzero(flag).astype(np.int64)
+        n = self.particles.n
+        flag = self._buffers.get("touched_flag")
+        if flag is None or len(flag) != n:
+            flag = self._buffers["touched_flag"] = np.zeros(n, dtype=np.int8)
+        if 16 * len(act) > n:
+            # many active: a parallel marking pass, then one scan of the flags
+            ts.mark_touched(act, self.aux["is_active"], nl.span, nl.idx, flag)
+            touched = np.flatnonzero(flag).astype(np.int64)
+            flag[touched] = 0
+            return touched
+        # few: collect them from the lists (no pass over every particle)
+        out = self._buffer("touched", n)
+        m = ts.collect_touched(act, self.aux["is_active"], nl.span, nl.idx, flag, out)
+        return np.sort(out[:m])
 
     def _block_event(self) -> None:
         """Advance to the next block event: drift everyone, then density, forces and impulses
@@ -767,23 +795,52 @@ class Simulation:
         p = self.particles
         A = self.aux
         t_next = np.int64(A["t1"].min())
-        self.box.drift(p.x, A["v_half"], (t_next - self._t_now) * self._tick)
+        dt = (t_next - self._t_now) * self._tick
+        nl = self.nlist
+        known = None
+        if nl is not None and nl.n == p.n:
+            # the drift of every particle and the check of every list in one pass
+            d = self._buffer("drift", p.n, np.float64)
+            box = self.box
+            dmax, margin = nb.drift_check(
+                p.x,
+                A["v_half"],
+                dt,
+                box.lo,
+                box.periodic_lengths,
+                box.dim,
+                nl.x0,
+                nl.period,
+                p.h,
+                ph.support,
+                nl.radius,
+                d,
+            )
+            if margin >= dmax:
+                known = (nl, d, dmax, np.zeros(0, dtype=np.int64))
+        else:
+            self.box.drift(p.x, A["v_half"], dt)
         self._t_now = int(t_next)
         self.time = float(t_next) * self._tick
-        np.equal(A["t1"], t_next, out=A["is_active"])
-        self.active = np.flatnonzero(A["is_active"]).astype(np.int64)
+        m = ts.activate(A["t1"], t_next, A["is_active"], self._buffer("active", p.n))
+        self.active = self._buffers["active"][:m].copy()
         # may re-sort the particles (and aux, active); the positions stay as they are until the
         # next event, so the density pass takes these drifts (while the lists are the same)
-        self._known_drifts = (self.nlist, *self.ensure_neighbours())
+        self._known_drifts = known
+        d, dmax = self.ensure_neighbours()
+        self._known_drifts = None
         A = self.aux
         # the state at t_now of the particles this event reads (the active ones and their
         # neighbours): predicted v and u, and density and h drifted from their last evaluation
         # (the first guess of h for the active ones)
         touched = self._touched()
-        elapsed = (t_next - A["t0"]) * self._tick
         rebuilds = self.n_rebuilds
         work = np.concatenate([self.active, touched])
+        elapsed = self._buffer("elapsed", p.n, np.float64)  # read for the rows of work only
+        ts.elapsed_rows(work, A["t0"], t_next, self._tick, elapsed)
         self._predict_block(work, elapsed)
+        # the density pass checks the lists of the particles whose h the prediction changed
+        self._known_drifts = (self.nlist, d, dmax, work)
         try:
             self._kinematics(elapsed, work)  # may re-sort the particles, when an h outgrew its list
         finally:
@@ -791,7 +848,10 @@ class Simulation:
         A = self.aux
         if self.n_rebuilds != rebuilds:
             touched = self._touched()
-            elapsed = (t_next - A["t0"]) * self._tick
+            elapsed = self._buffer("elapsed", p.n, np.float64)
+            ts.elapsed_rows(
+                np.concatenate([self.active, touched]), A["t0"], t_next, self._tick, elapsed
+            )
             self._predict_block(touched, elapsed)
         act = self.active
         A["rho_eval"][act] = p.rho[act]
@@ -1023,7 +1083,6 @@ class Simulation:
         """Write the complete state (:meth:`state_dict`) and the config atomically to ``path``
         (default ``outdir/checkpoint_NNNNNN.h5``, NNNNNN = the step count) and keep the newest
         ``keep`` checkpoints of the output directory."""
-        import numba
 
         from . import __version__
         from .io.checkpoint import checkpoint_path, prune_checkpoints, write_checkpoint

@@ -98,40 +98,91 @@ def assign_steps(
 @njit(cache=True, parallel=True)
 def shortest_step(is_active, dt_cand, t0, t1, tick):
     """min over particles of the candidate step (active ones) or the current step (others)."""
-    n = is_active.shape[0]
-    out = np.empty(n)
-    for a in prange(n):
-        out[a] = dt_cand[a] if is_active[a] else (t1[a] - t0[a]) * tick
-    return out.min() if n else np.inf
+    m = np.inf
+    for a in prange(is_active.shape[0]):
+        m = min(m, dt_cand[a] if is_active[a] else (t1[a] - t0[a]) * tick)
+    return m
 
 
 @njit(cache=True)
-def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_factor):
+def activate(t1, t_next, is_active, out):
+    """is_active[a] = (t1[a] == t_next); the active particles (ascending) in out[:m]; returns m."""
+    m = 0
+    for a in range(t1.shape[0]):
+        on = t1[a] == t_next
+        is_active[a] = on
+        if on:
+            out[m] = a
+            m += 1
+    return m
+
+
+@njit(cache=True, parallel=True)
+def elapsed_rows(rows, t0, t_now, tick, out):
+    """out[i] = (t_now - t0[i]) tick for the particles ``rows``: the time since each one's last
+    evaluation."""
+    for k in prange(rows.shape[0]):
+        i = rows[k]
+        out[i] = (t_now - t0[i]) * tick
+
+
+@njit(cache=True)
+def collect_touched(active, is_active, span, idx, flag, out):
+    """The inactive neighbours of the active particles, each once, in out[:m] (in the order
+    met); returns m. ``flag`` (one int8 a particle) is zero on entry and on return."""
+    m = 0
+    for ia in range(active.shape[0]):
+        a = active[ia]
+        for k in range(span[a, 0], span[a, 1]):
+            b = idx[k]
+            if not is_active[b] and flag[b] == 0:
+                flag[b] = 1
+                out[m] = b
+                m += 1
+    for i in range(m):
+        flag[out[i]] = 0
+    return m
+
+
+@njit(cache=True, parallel=True)
+def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_factor, threads):
     """End the step of an inactive particle early (at the next multiple of its new, shorter
     step) when an active neighbour's new step is more than ``limit_factor`` times shorter
     (Durier & Dalla Vecchia 2012). The pairs are those of ``lucy.hydro.forces.near_pairs``
     (the inactive neighbours within either kernel of each active c: cross[ub[i]:ub[i] +
-    cnt[i]] for c = active[i]); ``touched`` holds every such one. Returns the number woken."""
+    cnt[i]] for c = active[i]); ``touched`` (ascending) holds every such one. Returns the
+    number woken. (Each thread takes the particles of one range of indices, as
+    ``lucy.hydro.forces.scatter_impulses``; ``threads``: how many ranges.)"""
+    nt = touched.shape[0]
+    npair = 0
+    for i in range(cnt.shape[0]):
+        npair += cnt[i]
+    parts = max(1, min(threads, npair // 4096)) if nt else 1
     smin = np.empty(t1.shape[0], dtype=np.int64)
-    for d in touched:
-        smin[d] = t1[d] - t0[d]
-    for i in range(active.shape[0]):
-        s_c = new_len[active[i]] * limit_factor
-        for t in range(ub[i], ub[i] + cnt[i]):
-            d = cross[t]
-            if s_c < smin[d]:
-                smin[d] = s_c
     woken = 0
-    for d in touched:
-        sd = smin[d]
-        if sd < t1[d] - t0[d]:
-            s = np.int64(1)
-            while s * 2 <= sd:
-                s *= 2
-            t_end = (t_now // s + 1) * s
-            if t_end < t1[d]:
-                t1[d] = t_end
-                woken += 1
+    for part in prange(parts):
+        lo = touched[part * nt // parts] if nt else 0
+        hi = touched[(part + 1) * nt // parts] if part + 1 < parts else 1 << 62
+        for t in range(part * nt // parts, (part + 1) * nt // parts):
+            d = touched[t]
+            smin[d] = t1[d] - t0[d]
+        for i in range(active.shape[0]):
+            s_c = new_len[active[i]] * limit_factor
+            for t in range(ub[i], ub[i] + cnt[i]):
+                d = cross[t]
+                if d >= lo and d < hi and s_c < smin[d]:
+                    smin[d] = s_c
+        for t in range(part * nt // parts, (part + 1) * nt // parts):
+            d = touched[t]
+            sd = smin[d]
+            if sd < t1[d] - t0[d]:
+                s = np.int64(1)
+                while s * 2 <= sd:
+                    s *= 2
+                t_end = (t_now // s + 1) * s
+                if t_end < t1[d]:
+                    t1[d] = t_end
+                    woken += 1
     return woken
 
 

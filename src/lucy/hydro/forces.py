@@ -755,29 +755,41 @@ def forces_block(
     )
 
 
-@njit(cache=True)
-def scatter_impulses(touched, ub, cross, cnt, rec_off, rec, dv, dv_open, du_imp, du_open, evolve_u):
-    """The impulses of the inactive particles ``touched``: the sums of their records from
-    ``forces_block`` (the record rec_off[i] + m is that of cross[ub[i] + m]; serial, in record
-    order: the result does not depend on the threads)."""
-    for d in touched:
-        for k in range(3):
-            dv[d, k] = 0.0
-            dv_open[d, k] = 0.0
-        du_imp[d] = 0.0
-        du_open[d] = 0.0
-    for i in range(cnt.shape[0]):
-        j0 = rec_off[i]
-        base = ub[i]
-        for m in range(cnt[i]):
-            d = cross[base + m]
-            j = j0 + m
-            dv[d, 0] += rec[j, 0]
-            dv[d, 1] += rec[j, 1]
-            dv[d, 2] += rec[j, 2]
-            dv_open[d, 0] += rec[j, 4]
-            dv_open[d, 1] += rec[j, 5]
-            dv_open[d, 2] += rec[j, 6]
-            if evolve_u:
-                du_imp[d] += rec[j, 3]
-                du_open[d] += rec[j, 7]
+@njit(cache=True, parallel=True)
+def scatter_impulses(
+    touched, ub, cross, cnt, rec_off, rec, dv, dv_open, du_imp, du_open, evolve_u, threads
+):
+    """The impulses of the inactive particles ``touched`` (ascending): the sums of their
+    records from ``forces_block`` (the record rec_off[i] + m is that of cross[ub[i] + m]), each
+    summed in record order: the result does not depend on the threads (each thread takes the
+    particles of one range of indices and reads every record; ``threads``: how many ranges)."""
+    nt = touched.shape[0]
+    nrec = rec_off[cnt.shape[0]] if cnt.shape[0] else 0
+    parts = max(1, min(threads, nrec // 4096)) if nt else 1
+    for part in prange(parts):
+        lo = touched[part * nt // parts] if nt else 0
+        hi = touched[(part + 1) * nt // parts] if part + 1 < parts else 1 << 62
+        for t in range(part * nt // parts, (part + 1) * nt // parts):
+            d = touched[t]
+            for k in range(3):
+                dv[d, k] = 0.0
+                dv_open[d, k] = 0.0
+            du_imp[d] = 0.0
+            du_open[d] = 0.0
+        for i in range(cnt.shape[0]):
+            j0 = rec_off[i]
+            base = ub[i]
+            for m in range(cnt[i]):
+                d = cross[base + m]
+                if d < lo or d >= hi:
+                    continue
+                j = j0 + m
+                dv[d, 0] += rec[j, 0]
+                dv[d, 1] += rec[j, 1]
+                dv[d, 2] += rec[j, 2]
+                dv_open[d, 0] += rec[j, 4]
+                dv_open[d, 1] += rec[j, 5]
+                dv_open[d, 2] += rec[j, 6]
+                if evolve_u:
+                    du_imp[d] += rec[j, 3]
+                    du_open[d] += rec[j, 7]
