@@ -353,7 +353,10 @@ class Simulation:
             act = self.active
             self._lists_of(act)
             nl = self.nlist
-            hmax = self._buffer("hmax", p.n, np.float64)  # read for the active particles only
+            # read for the active particles only (a block event's: kept across events; all: a
+            # temporary, not held through the next list build)
+            full_set = len(act) == p.n
+            hmax = np.empty(p.n) if full_set else self._buffer("hmax", p.n, np.float64)
             nb.search_hmax(act, nl.radius, d, dmax, ph.support, hmax)
             # the sign-weighted sum (Cullen & Dehnen 2010, eq. 17) serves only their switch
             sgn = np.sign(p.divv_prev) if ph.alpha_switch == SWITCH_CD else p.m

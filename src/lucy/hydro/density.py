@@ -29,24 +29,24 @@ MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 # fast-math without nnan/ninf: NaNs must survive to the health checks, inf bounds the bisection
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
+#: the h-rho iteration keeps the pairs within support (1 + GATHER_MARGIN) h of its first pass,
+#: so that a second pass at an h up to that much larger sums them again without walking the
+#: list (with block steps ~half the particles need one: their Newton step after the predicted h
+#: is > 1e-4 for 47%, > 3e-3 for 0.5% of them, 32^3 Sedov); the extra pairs cost ~3% of the sums
+GATHER_MARGIN = 0.01
+
 # flag values
 OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb):
-    # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
-    #  sum sgn_b m w); the curl and sign sums only when ``full``.
-    # Two passes: the separations of the whole list (periodic minimum image dx - L rint(dx/L)),
-    # kept (branch-free compaction into bx, by, bz, bb) when r < support h_a; then the kernel
-    # sums over the kept pairs only. The particle itself contributes its w(0) and no velocity
-    # terms (dx = 0, dw(0) = 0).
-    hinv = 1.0 / ha
+def _gather(a, r2max, q, span, idx, period, bx, by, bz, bb):
+    # the separations of a's whole list (periodic minimum image dx - L rint(dx/L)), kept
+    # (branch-free compaction into bx, by, bz, bb) when r^2 < r2max; returns how many
     p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     xa0 = q[a, 0]
     xa1 = q[a, 1]
     xa2 = q[a, 2]
-    r2max = (support * ha) ** 2
     k0 = span[a, 0]
     nk = span[a, 1] - k0
     nc = 0
@@ -58,6 +58,17 @@ def _sums(a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz,
         bz[nc] = dz
         bb[nc] = b
         nc += 1 if dx * dx + dy * dy + dz * dz < r2max else 0
+    return nc
+
+
+@njit(cache=True, inline="always")
+def _sums(a, ha, nc, q, sgn, kid, dim, full, bx, by, bz, bb):
+    # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
+    #  sum sgn_b m w) over the nc pairs kept by ``_gather`` (any of them outside the support
+    #  adds exact zeros: the kernels are truncated powers); the curl and sign sums only when
+    #  ``full``. The particle itself contributes its w(0) and no velocity terms (dx = 0,
+    #  dw(0) = 0).
+    hinv = 1.0 / ha
     va0 = q[a, 3]
     va1 = q[a, 4]
     va2 = q[a, 5]
@@ -142,11 +153,18 @@ def _density_compiled(kid: int):
                 hlo = 0.0
                 hhi = np.inf
                 converged = mode != MODE_GRADH
+                # the pairs kept serve every h up to hkept: most iterations need only the sums
+                # again (the Newton steps after a predicted h are mostly < 1e-2, see GATHER_MARGIN)
+                hkept = -1.0
+                nc = 0
                 # one call site of _sums (it is inlined): the other modes leave after one pass
                 for _ in range(maxiter if mode == MODE_GRADH else 1):
-                    sums = _sums(
-                        a, ha, q, sgn, span, idx, period, kid, dim, support, full, bx, by, bz, bb
-                    )
+                    if ha > hkept:
+                        hkept = ha * (1.0 + GATHER_MARGIN) if mode == MODE_GRADH else ha
+                        nc = _gather(
+                            a, (support * hkept) ** 2, q, span, idx, period, bx, by, bz, bb
+                        )
+                    sums = _sums(a, ha, nc, q, sgn, kid, dim, full, bx, by, bz, bb)
                     if mode != MODE_GRADH:
                         break
                     hd = sigma / ha**dim
