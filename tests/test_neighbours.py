@@ -141,3 +141,37 @@ def test_near_pairs_of_the_active_particles(rng):
         vs = cs[got] - beta * np.minimum(vdx / r[got], 0.0)
         assert np.isclose(maxmu[a], max(mu.max(), 0.0), rtol=1e-12), a
         assert np.isclose(vsmax[a], max(vs.max(), 0.0), rtol=1e-12), a
+
+
+@pytest.mark.parametrize("stepping", ["global", "individual"])
+def test_a_rebuild_frees_the_old_lists_first(stepping, tmp_path, monkeypatch):
+    # peak memory holds one set of lists: when the lists are built again, nothing may still
+    # reference the old ones (a stray local or cached tuple doubles the peak at 128^3)
+    import weakref
+
+    from lucy.simulation import Simulation
+
+    sim = Simulation.from_config(
+        "sedov",
+        overrides=["initial_conditions.n=10", f"time.stepping={stepping}", "time.t_end=0.01"],
+        outdir=tmp_path,
+    )
+    sim.initialise()
+    old = weakref.ref(sim.nlist)
+    alive = []
+    for name in ("build_lists", "lazy_lists"):
+        real = getattr(nb, name)
+
+        def spy(*args, _real=real, **kw):
+            alive.append(old() is not None)
+            return _real(*args, **kw)
+
+        monkeypatch.setattr(nb, name, spy)
+    # every particle moves by more than its skin: the next step must rebuild
+    sim.particles.v[:] = 0.0
+    sim.particles.x[:, 0] += 0.6 * sim.physics.skin * sim.physics.support * sim.particles.h.max()
+    if stepping == "individual":
+        sim._block_event()
+    else:
+        sim.compute_derivatives()
+    assert alive and not any(alive)  # (build_lists calls lazy_lists)

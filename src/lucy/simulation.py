@@ -274,6 +274,7 @@ class Simulation:
         whose h outgrew their list)."""
         ph = self.physics
         p = self.particles
+        self._known_drifts = None  # (holds the old lists)
         self.box.wrap(p.x)
         self._check_box()
         radius = ph.support * p.h * (1.0 + ph.skin)
@@ -317,23 +318,26 @@ class Simulation:
     def ensure_neighbours(self) -> tuple[np.ndarray, float]:
         """Rebuild the lists unless they still cover every particle's support; returns every
         particle's drift since the build and the largest."""
+        if self.nlist is not None and self.nlist.n == self.particles.n:
+            d, dmax, valid = self._checked_drifts()
+            if valid:
+                return d, dmax
+            del d
+        # no reference to the old lists is left here: the build frees them first
+        self.rebuild_neighbours()
+        return self._drifts()
+
+    def _checked_drifts(self) -> tuple[np.ndarray, float, bool]:
+        """(drifts, the largest, whether the lists are valid) of the current lists."""
         nl = self.nlist
-        if nl is None or nl.n != self.particles.n:
-            self.rebuild_neighbours()
-            return self._drifts()
         known = self._known_drifts
         h, support = self.particles.h, self.physics.support
         if known is not None and known[0] is nl:
             # a block event checked every list at its drift: only the h changed since
             d, dmax, rows = known[1], known[2], known[3]
-            valid = nb.lists_valid_rows(rows, h, support, nl.radius, d, dmax)
-        else:
-            d, dmax = self._drifts()
-            valid = nb.lists_valid(h, support, nl.radius, d, dmax)
-        if not valid:
-            self.rebuild_neighbours()
-            return self._drifts()
-        return d, dmax
+            return d, dmax, bool(nb.lists_valid_rows(rows, h, support, nl.radius, d, dmax))
+        d, dmax = self._drifts()
+        return d, dmax, bool(nb.lists_valid(h, support, nl.radius, d, dmax))
 
     # -- derivatives ----------------------------------------------------------------------
     def compute_density(
@@ -398,6 +402,7 @@ class Simulation:
                 break
             grow = np.ones(p.n)
             grow[need] = 1.5
+            del nl, q, hmax, d  # the build frees the old lists and rows first
             self.rebuild_neighbours(grow=grow)
         else:
             raise HealthError("smoothing lengths keep outgrowing the neighbour lists")
@@ -791,16 +796,15 @@ class Simulation:
         m = ts.collect_touched(act, self.aux["is_active"], nl.span, nl.idx, flag, out)
         return np.sort(out[:m])
 
-    def _block_event(self) -> None:
-        """Advance to the next block event: drift everyone, then density, forces and impulses
-        for the particles whose step ends now and their neighbours."""
-        ph = self.physics
+    def _drift_block(self, dt: float) -> None:
+        """Drift every particle by ``dt`` (x += dt v_half); with lists of these particles, check
+        every list in the same pass and keep the drifts for this event (``_known_drifts``)
+        when they are all valid."""
         p = self.particles
         A = self.aux
-        t_next = np.int64(A["t1"].min())
-        dt = (t_next - self._t_now) * self._tick
+        ph = self.physics
         nl = self.nlist
-        known = None
+        self._known_drifts = None
         if nl is not None and nl.n == p.n:
             # the drift of every particle and the check of every list in one pass
             d = self._buffer("drift", p.n, np.float64)
@@ -820,16 +824,24 @@ class Simulation:
                 d,
             )
             if margin >= dmax:
-                known = (nl, d, dmax, np.zeros(0, dtype=np.int64))
+                self._known_drifts = (nl, d, dmax, np.zeros(0, dtype=np.int64))
         else:
             self.box.drift(p.x, A["v_half"], dt)
+
+    def _block_event(self) -> None:
+        """Advance to the next block event: drift everyone, then density, forces and impulses
+        for the particles whose step ends now and their neighbours."""
+        ph = self.physics
+        p = self.particles
+        A = self.aux
+        t_next = np.int64(A["t1"].min())
+        self._drift_block((t_next - self._t_now) * self._tick)
         self._t_now = int(t_next)
         self.time = float(t_next) * self._tick
         m = ts.activate(A["t1"], t_next, A["is_active"], self._buffer("active", p.n))
         self.active = self._buffers["active"][:m].copy()
         # may re-sort the particles (and aux, active); the positions stay as they are until the
         # next event, so the density pass takes these drifts (while the lists are the same)
-        self._known_drifts = known
         d, dmax = self.ensure_neighbours()
         self._known_drifts = None
         A = self.aux
