@@ -1098,7 +1098,6 @@ class Simulation:
         """Write the complete state (:meth:`state_dict`) and the config atomically to ``path``
         (default ``outdir/checkpoint_NNNNNN.h5``, NNNNNN = the step count) and keep the newest
         ``keep`` checkpoints of the output directory."""
-
         from . import __version__
         from .io.checkpoint import checkpoint_path, prune_checkpoints, write_checkpoint
 
