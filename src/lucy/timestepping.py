@@ -144,6 +144,25 @@ def collect_touched(active, is_active, span, idx, flag, out):
     return m
 
 
+@njit(cache=True, inline="always")
+def index_parts(touched, threads, work):
+    """How many ranges of particle indices ``touched`` (ascending) is split into: one a thread,
+    each with at least 4096 units of ``work`` (one range when there is none)."""
+    return max(1, min(threads, work // 4096)) if touched.shape[0] else 1
+
+
+@njit(cache=True, inline="always")
+def index_range(touched, part, parts):
+    """(first, end) positions in ``touched`` and the particle indices [lo, hi) of range ``part``
+    of ``parts``: a thread that owns the range may write those particles' sums alone."""
+    nt = touched.shape[0]
+    first = part * nt // parts
+    end = (part + 1) * nt // parts
+    lo = touched[first] if nt else 0
+    hi = touched[end] if part + 1 < parts else 1 << 62
+    return first, end, lo, hi
+
+
 @njit(cache=True, parallel=True)
 def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_factor, threads):
     """End the step of an inactive particle early (at the next multiple of its new, shorter
@@ -153,17 +172,15 @@ def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_facto
     cnt[i]] for c = active[i]); ``touched`` (ascending) holds every such one. Returns the
     number woken. (Each thread takes the particles of one range of indices, as
     ``lucy.hydro.forces.scatter_impulses``; ``threads``: how many ranges.)"""
-    nt = touched.shape[0]
     npair = 0
     for i in range(cnt.shape[0]):
         npair += cnt[i]
-    parts = max(1, min(threads, npair // 4096)) if nt else 1
+    parts = index_parts(touched, threads, npair)
     smin = np.empty(t1.shape[0], dtype=np.int64)
     woken = 0
     for part in prange(parts):
-        lo = touched[part * nt // parts] if nt else 0
-        hi = touched[(part + 1) * nt // parts] if part + 1 < parts else 1 << 62
-        for t in range(part * nt // parts, (part + 1) * nt // parts):
+        first, end, lo, hi = index_range(touched, part, parts)
+        for t in range(first, end):
             d = touched[t]
             smin[d] = t1[d] - t0[d]
         for i in range(active.shape[0]):
@@ -172,7 +189,7 @@ def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_facto
                 d = cross[t]
                 if d >= lo and d < hi and s_c < smin[d]:
                     smin[d] = s_c
-        for t in range(part * nt // parts, (part + 1) * nt // parts):
+        for t in range(first, end):
             d = touched[t]
             sd = smin[d]
             if sd < t1[d] - t0[d]:

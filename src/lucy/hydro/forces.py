@@ -39,6 +39,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import w_dw
+from ..timestepping import index_parts, index_range
 
 ENERGY_BENZ, ENERGY_SYMMETRIC = 0, 1
 VISC_MG83, VISC_M97 = 0, 1
@@ -763,13 +764,11 @@ def scatter_impulses(
     records from ``forces_block`` (the record rec_off[i] + m is that of cross[ub[i] + m]), each
     summed in record order: the result does not depend on the threads (each thread takes the
     particles of one range of indices and reads every record; ``threads``: how many ranges)."""
-    nt = touched.shape[0]
     nrec = rec_off[cnt.shape[0]] if cnt.shape[0] else 0
-    parts = max(1, min(threads, nrec // 4096)) if nt else 1
+    parts = index_parts(touched, threads, nrec)
     for part in prange(parts):
-        lo = touched[part * nt // parts] if nt else 0
-        hi = touched[(part + 1) * nt // parts] if part + 1 < parts else 1 << 62
-        for t in range(part * nt // parts, (part + 1) * nt // parts):
+        first, end, lo, hi = index_range(touched, part, parts)
+        for t in range(first, end):
             d = touched[t]
             for k in range(3):
                 dv[d, k] = 0.0
