@@ -219,6 +219,30 @@ def test_block_step_state_without_the_div_v_rate_resumes(tmp_path):
     assert np.all(np.isfinite(back.particles.h))
 
 
+@pytest.mark.parametrize("stepping", ["global", "individual"])
+def test_state_with_lists_of_an_older_layout_resumes(tmp_path, stepping):
+    """Neighbour lists saved without the big-particle fields (before they existed) are made
+    again at the next step, and the run goes on as the uninterrupted one does."""
+    cfg = _config(tmp_path)
+    over = ["time.max_steps=6", f"time.stepping={stepping}"]
+    sim = Simulation.from_config(str(cfg), outdir=tmp_path / "a", overrides=over)
+    sim.run(quiet=True)
+    state = sim.state_dict()
+    for key in [k for k in state if k.startswith(("nlist/big_", "nlist/cov_"))]:
+        del state[key]
+    back = Simulation.from_config(str(cfg), outdir=tmp_path / "b", overrides=over)
+    back.load_state_dict(state)
+    assert back.nlist is None
+    for _ in range(4):
+        back.step(back.timestep())
+        sim.step(sim.timestep())
+    assert back.nlist is not None and back.time == sim.time
+    for name in ("rho", "u"):
+        a = np.sort(getattr(back.particles, name))
+        b = np.sort(getattr(sim.particles, name))
+        assert np.allclose(a, b, rtol=1e-10, atol=0.0), name
+
+
 def test_sigint_checkpoints_and_second_signal_stops_at_once(tmp_path, capsys, monkeypatch):
     cfg = _config(tmp_path, every=0)
     out = tmp_path / "out"

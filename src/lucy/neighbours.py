@@ -13,6 +13,12 @@ at each build, so that a pair loop walks memory nearly in order. The lists are "
 needed (block timesteps, where an event reads only the lists of its active particles and their
 neighbours) -- the same lists, so one validity test serves both.
 
+Cells are about as wide as nearly every search radius (the 95th percentile), so that a cell's
+particles share the candidates of its 27 neighbour cells. The few particles whose radius exceeds
+a cell ("big": a hot bubble's, the outskirts of a cloud) are searched on their own, each over the
+cells its sphere meets, and their pairs reach the lists of the others through the transposed
+result; the cells' radii (and so the cubes of cells each cell scans) are those of the rest.
+
 Everything here is O(N) per build except a sort of the (few) cell keys.
 """
 
@@ -27,6 +33,7 @@ from numba import njit, prange
 from .box import Box, _wrap_value
 
 INDEX = np.int32  # neighbour indices: half the memory traffic of int64, N < 2**31
+BIG_RADIUS = 1.0  # a particle is "big" (searched on its own) when R > this x the cell width
 
 
 @dataclass
@@ -65,8 +72,15 @@ class NeighbourList:
     grid_ncell: np.ndarray  # (3,) int64
     cell_start: np.ndarray  # (ncells + 1,) particles of each cell, by Morton rank
     cell_rank: np.ndarray  # (ncells,) Morton rank of each linear cell id
-    cell_reach: np.ndarray  # (ncells,) largest R of any cell reaching into the cell
-    cell_rmax: np.ndarray  # (ncells,) largest R in the cell
+    cell_reach: np.ndarray  # (ncells,) largest small R of any cell reaching into the cell
+    cell_rmax: np.ndarray  # (ncells,) largest small R in the cell
+    # particles whose R exceeds a cell ("big"): searched from their own positions, not by cells
+    big_rank: np.ndarray  # (N,) int32: a's index in big_rows, or -1 for a small particle
+    big_rows: np.ndarray  # (nbig,) int64 the big particles
+    big_start: np.ndarray  # (nbig + 1,) int64: every b within R_B of big B in big_idx[...]
+    big_idx: np.ndarray  # int32
+    cov_start: np.ndarray  # (N + 1,) int64: the big C with a within R_C in cov_idx[...]
+    cov_idx: np.ndarray  # int32
 
     @property
     def n(self) -> int:
@@ -208,6 +222,29 @@ def _axis_range(xk, ck, rk, lo, w, n, period):
 
 
 @njit(cache=True, inline="always")
+def _cube(c0, c1, c2, r, lo, width, ncell, period):
+    # the cells within r of cell (c0, c1, c2), an axis at a time (``_axis_range``), and the
+    # periods (L, 1/L) of the axes whose every cell is visited (0 elsewhere: there each cell
+    # is visited once, with its periodic shift)
+    n0 = ncell[0]
+    n1 = ncell[1]
+    n2 = ncell[2]
+    q0 = int(math.ceil(r / width[0])) if n0 > 1 else 0
+    q1 = int(math.ceil(r / width[1])) if n1 > 1 else 0
+    q2 = int(math.ceil(r / width[2])) if n2 > 1 else 0
+    f0, m0, full0 = _axis_range(0.0, c0, q0, lo[0], width[0], n0, period[0])
+    f1, m1, full1 = _axis_range(0.0, c1, q1, lo[1], width[1], n1, period[1])
+    f2, m2, full2 = _axis_range(0.0, c2, q2, lo[2], width[2], n2, period[2])
+    L0 = period[0] if full0 else 0.0
+    L1 = period[1] if full1 else 0.0
+    L2 = period[2] if full2 else 0.0
+    iL0 = 1.0 / L0 if L0 > 0.0 else 0.0
+    iL1 = 1.0 / L1 if L1 > 0.0 else 0.0
+    iL2 = 1.0 / L2 if L2 > 0.0 else 0.0
+    return f0, m0, full0, f1, m1, full1, f2, m2, full2, L0, L1, L2, iL0, iL1, iL2
+
+
+@njit(cache=True, inline="always")
 def min_image(dx, period):
     """Map one separation component to the nearest periodic image (period 0: open axis)."""
     if period > 0.0:
@@ -240,10 +277,30 @@ def build_lists(x: np.ndarray, radius: np.ndarray, grid: Grid) -> NeighbourList:
 
 def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0) -> NeighbourList:
     """Lists of particles sorted by ``spatial_order(x, grid)``, none made yet: each is made by
-    ``ensure_built`` when first needed, from the positions and radii given here."""
+    ``ensure_built`` when first needed, from the positions and radii given here.
+
+    The particles whose radius exceeds a cell ("big": a hot bubble's, or the outskirts') are
+    searched here, each from its own position over the cells within its radius, and kept apart
+    from the cells' radii: else every cell they reach scans the cube of cells of the largest
+    of them (measured on a 64^3 Sedov blast at t = 0.05, 3% of the particles big: the shocked
+    shell's lists cost 2.1x as much, all lists 1.2x)."""
     n = len(x)
     start, rank = cell_starts(x, grid)
-    rmax = _cell_rmax(radius, start, rank)
+    used = [float(grid.width[k]) for k in range(3) if grid.ncell[k] > 1]
+    big = radius > BIG_RADIUS * (min(used) if used else math.inf)
+    big_rows = np.flatnonzero(big).astype(np.int64)
+    big_rank = np.full(n, -1, dtype=INDEX)
+    big_rank[big_rows] = np.arange(len(big_rows), dtype=INDEX)
+    rmax = _cell_rmax(np.where(big, 0.0, radius), start, rank)
+    key = np.where(big, radius, -1.0)
+    args = (big_rows, x, radius, key, grid.lo, grid.width, grid.ncell, grid.period, start)
+    args = args + (rank,)
+    big_start = np.zeros(len(big_rows) + 1, dtype=np.int64)
+    _big_search(*args, big_start, np.zeros(1, dtype=INDEX), False)
+    np.cumsum(big_start, out=big_start)
+    big_idx = np.empty(int(big_start[-1]), dtype=INDEX)
+    _big_search(*args, big_start, big_idx, True)
+    cov_start, cov_idx = _transpose(big_rows, big_start, big_idx, n)
     return NeighbourList(
         span=np.zeros((n, 2), dtype=np.int64),
         idx=np.empty(max(int(capacity), 64), dtype=INDEX),
@@ -259,7 +316,151 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
         cell_rank=rank,
         cell_reach=_cell_reach(rmax, grid.width, grid.ncell, grid.period),
         cell_rmax=rmax,
+        big_rank=big_rank,
+        big_rows=big_rows,
+        big_start=big_start,
+        big_idx=big_idx,
+        cov_start=cov_start,
+        cov_idx=cov_idx,
     )
+
+
+@njit(cache=True, inline="always")
+def _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, key, B, R):
+    # whether big B's search (centre y, shifted to b's image) finds b: r < R_B, and b small
+    # (key -1) or a big one "smaller" than B (key R_b). Branch-free, so that the loop vectorises.
+    dx = x0[b, 0] - y0
+    dx -= L0 * np.rint(dx * iL0)
+    dy = x0[b, 1] - y1
+    dy -= L1 * np.rint(dy * iL1)
+    dz = x0[b, 2] - y2
+    dz -= L2 * np.rint(dz * iL2)
+    kb = key[b]
+    return (dx * dx + dy * dy + dz * dz < R * R) & ((kb < R) | ((kb == R) & (b <= B)))
+
+
+@njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
+def _big_search(
+    rows, x0, radius, key, lo, width, ncell, period, cell_start, rank, start, out, fill
+):
+    # The big particles' own searches: for each big B = rows[i], every small b with
+    # |x0_B - x0_b| < R_B and every big b as near that is "smaller" ((R_b, b) <= (R_B, B)), so
+    # that the larger decides each pair of big ones and ``_transpose`` gives the other side.
+    # Counts to start[i + 1] (fill=False), or the entries to out[start[i]:] (fill). Each B
+    # visits the cells that its sphere meets (B's radii differ too much to share a cell's
+    # candidates), each cell with its periodic shift.
+    n0 = ncell[0]
+    n1 = ncell[1]
+    n2 = ncell[2]
+    for i in prange(rows.shape[0]):
+        B = rows[i]
+        R = radius[B]
+        R2 = R * R
+        xb0 = x0[B, 0]
+        xb1 = x0[B, 1]
+        xb2 = x0[B, 2]
+        c0 = min(max(int(math.floor((xb0 - lo[0]) / width[0])), 0), n0 - 1)
+        c1 = min(max(int(math.floor((xb1 - lo[1]) / width[1])), 0), n1 - 1)
+        c2 = min(max(int(math.floor((xb2 - lo[2]) / width[2])), 0), n2 - 1)
+        # (on an axis whose every cell is visited, the nearest image instead of a shift)
+        f0, m0, full0, f1, m1, full1, f2, m2, full2, L0, L1, L2, iL0, iL1, iL2 = _cube(
+            c0, c1, c2, R, lo, width, ncell, period
+        )
+        pos = start[i] if fill else 0
+        # (in fill, the count is known: the loop writes one past the last entry)
+        buf = np.empty(start[i + 1] - start[i] + 1 if fill else 0, dtype=np.int64)
+        k = 0
+        for i2 in range(f2, f2 + m2):
+            # the distance from B to the cell's slab (i unwrapped)
+            e2 = 0.0
+            if not full2:
+                e2 = max(lo[2] + i2 * width[2] - xb2, xb2 - lo[2] - (i2 + 1) * width[2], 0.0)
+            if e2 * e2 >= R2:
+                continue
+            j2 = i2 % n2
+            y2 = xb2 - (0.0 if full2 else ((i2 - j2) // n2) * period[2])
+            for i1 in range(f1, f1 + m1):
+                e1 = 0.0
+                if not full1:
+                    e1 = max(lo[1] + i1 * width[1] - xb1, xb1 - lo[1] - (i1 + 1) * width[1], 0.0)
+                if e2 * e2 + e1 * e1 >= R2:
+                    continue
+                j1 = i1 % n1
+                y1 = xb1 - (0.0 if full1 else ((i1 - j1) // n1) * period[1])
+                for i0 in range(f0, f0 + m0):
+                    e0 = 0.0
+                    if not full0:
+                        e0 = max(
+                            lo[0] + i0 * width[0] - xb0, xb0 - lo[0] - (i0 + 1) * width[0], 0.0
+                        )
+                    if e2 * e2 + e1 * e1 + e0 * e0 >= R2:
+                        continue
+                    j0 = i0 % n0
+                    y0 = xb0 - (0.0 if full0 else ((i0 - j0) // n0) * period[0])
+                    c = rank[j0 + n0 * (j1 + n1 * j2)]
+                    if fill:
+                        for b in range(cell_start[c], cell_start[c + 1]):
+                            ok = _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, key, B, R)
+                            buf[k] = b
+                            k += 1 if ok else 0
+                    else:
+                        fk = 0.0
+                        for b in range(cell_start[c], cell_start[c + 1]):
+                            ok = _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, key, B, R)
+                            fk += 1.0 if ok else 0.0
+                        k += int(fk)
+        if fill:
+            for t in range(k):
+                out[pos + t] = buf[t]
+        else:
+            start[i + 1] = k
+
+
+@njit(cache=True)
+def _transpose(rows, start, idx, n):
+    # the searches of the big B = rows[i] (idx[start[i]:start[i + 1]]) turned round: for every
+    # particle a, the B (other than a) whose search found a, in the order of rows (CSR)
+    cs = np.zeros(n + 1, dtype=np.int64)
+    for i in range(rows.shape[0]):
+        for t in range(start[i], start[i + 1]):
+            cs[idx[t] + 1] += 1 if idx[t] != rows[i] else 0
+    for a in range(n):
+        cs[a + 1] += cs[a]
+    out = np.empty(cs[n], dtype=INDEX)
+    pos = cs[:n].copy()
+    for i in range(rows.shape[0]):
+        for t in range(start[i], start[i + 1]):
+            b = idx[t]
+            if b != rows[i]:
+                out[pos[b]] = rows[i]
+                pos[b] += 1
+    return cs, out
+
+
+@njit(cache=True, parallel=True)
+def _big_pairs(
+    members, reg, big_rank, big_start, big_idx, cov_start, cov_idx, counts, span, out, fill
+):
+    # the pairs with a big particle in the lists of ``members``: a big a's own search (see
+    # ``_big_cells``), then the big C whose search found a (r_aC < R_C; for a small a these are
+    # all its pairs with big ones, as R_a < R_C). counts[a] += their number (fill=False), or
+    # with fill into out[span[a, 0] + reg[i]:], after the reg[i] entries of the cells' search
+    for i in prange(members.shape[0]):
+        a = members[i]
+        r = big_rank[a]
+        pos = span[a, 0] + reg[i] if fill else 0
+        k = 0
+        if r >= 0:
+            for t in range(big_start[r], big_start[r + 1]):
+                if fill:
+                    out[pos + k] = big_idx[t]
+                k += 1
+        for t in range(cov_start[a], cov_start[a + 1]):
+            if fill:
+                out[pos + k] = cov_idx[t]
+            k += 1
+        if not fill:
+            counts[a] += k
 
 
 def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
@@ -296,10 +497,21 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         nl.cell_rank,
         nl.cell_reach,
         nl.cell_rmax,
+        nl.big_rank,
         want,
     )
     counts = np.zeros(nl.n, dtype=np.int64)
     _lazy_cells(*args, counts, nl.span, np.zeros(1, INDEX), False)
+    big = (
+        members,
+        counts[members],  # the cells' part of each list; the big particles' pairs after it
+        nl.big_rank,
+        nl.big_start,
+        nl.big_idx,
+        nl.cov_start,
+        nl.cov_idx,
+    )
+    _big_pairs(*big, counts, nl.span, np.zeros(1, INDEX), False)
     start = int(nl.used[0])
     if len(members) == nl.n:
         np.cumsum(counts, out=nl.span[:, 1])
@@ -312,7 +524,6 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         total = int(ends[-1]) if len(ends) else start
         nl.span[members, 1] = ends
         nl.span[members, 0] = ends - c
-    del counts
     if total > len(nl.idx):
         # exactly what is needed when every list is made at once, else room to grow
         size = total if len(members) == nl.n else max(total, int(1.5 * len(nl.idx)))
@@ -320,6 +531,7 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         grown[:start] = nl.idx[:start]
         nl.idx = grown
     _lazy_cells(*args, np.zeros(1, dtype=np.int64), nl.span, nl.idx, True)
+    _big_pairs(*big, counts, nl.span, nl.idx, True)
     nl.built[members] = True
     nl.used[0] = total
     return len(members)
@@ -395,14 +607,16 @@ def _lazy_cells(
     rank,
     reach,
     rmax_cell,
+    big_rank,
     want,
     counts,
     span,
     out,
     fill,
 ):
-    # For every particle a with want[a] of the cells ``cells`` (Morton ranks): counts[a] = #b with
-    # |x0_a - x0_b| < max(R_a, R_b) (fill=False); with fill, write them to out[span[a, 0]:].
+    # For every small particle a (big_rank[a] < 0) with want[a] of the cells ``cells`` (Morton
+    # ranks): counts[a] = #small b with |x0_a - x0_b| < max(R_a, R_b) (fill=False); with fill,
+    # write them to out[span[a, 0]:].
     # Cell by cell: the candidates (the particles of every cell within the largest radius of
     # the cell or of any cell reaching into it, less the cells that no radius of either side
     # reaches) are copied once, with their periodic shift, into contiguous arrays that each
@@ -422,18 +636,9 @@ def _lazy_cells(
         cc2 = lin // (n0 * n1)
         rown = rmax_cell[lin]
         sr = max(rown, reach[lin])
-        q0 = int(math.ceil(sr / width[0])) if n0 > 1 else 0
-        q1 = int(math.ceil(sr / width[1])) if n1 > 1 else 0
-        q2 = int(math.ceil(sr / width[2])) if n2 > 1 else 0
-        f0, m0, full0 = _axis_range(0.0, cc0, q0, lo[0], width[0], n0, period[0])
-        f1, m1, full1 = _axis_range(0.0, cc1, q1, lo[1], width[1], n1, period[1])
-        f2, m2, full2 = _axis_range(0.0, cc2, q2, lo[2], width[2], n2, period[2])
-        L0 = period[0] if full0 else 0.0
-        L1 = period[1] if full1 else 0.0
-        L2 = period[2] if full2 else 0.0
-        iL0 = 1.0 / L0 if L0 > 0.0 else 0.0
-        iL1 = 1.0 / L1 if L1 > 0.0 else 0.0
-        iL2 = 1.0 / L2 if L2 > 0.0 else 0.0
+        f0, m0, full0, f1, m1, full1, f2, m2, full2, L0, L1, L2, iL0, iL1, iL2 = _cube(
+            cc0, cc1, cc2, sr, lo, width, ncell, period
+        )
         blo0 = lo[0] + cc0 * width[0]
         blo1 = lo[1] + cc1 * width[1]
         blo2 = lo[2] + cc2 * width[2]
@@ -475,6 +680,8 @@ def _lazy_cells(
                             # beyond every radius of this cell: only the b whose own radius
                             # reaches the cell's box can pair with it
                             for b in range(b0, b1):
+                                if big_rank[b] >= 0:
+                                    continue
                                 bx = x0[b, 0] + s0
                                 by = x0[b, 1] + s1
                                 bz = x0[b, 2] + s2
@@ -492,14 +699,16 @@ def _lazy_cells(
                                     cid[nc] = b
                                 nc += 1
                             continue
-                        if sweep == 1:
-                            for b in range(b0, b1):
-                                cx[nc + b - b0] = x0[b, 0] + s0
-                                cy[nc + b - b0] = x0[b, 1] + s1
-                                cz[nc + b - b0] = x0[b, 2] + s2
-                                cr2[nc + b - b0] = radius[b] * radius[b]
-                                cid[nc + b - b0] = b
-                        nc += b1 - b0
+                        for b in range(b0, b1):
+                            if big_rank[b] >= 0:
+                                continue
+                            if sweep == 1:
+                                cx[nc] = x0[b, 0] + s0
+                                cy[nc] = x0[b, 1] + s1
+                                cz[nc] = x0[b, 2] + s2
+                                cr2[nc] = radius[b] * radius[b]
+                                cid[nc] = b
+                            nc += 1
             if sweep == 0:
                 cx = np.empty(nc)
                 cy = np.empty(nc)
@@ -509,7 +718,7 @@ def _lazy_cells(
         rr = np.empty(nc if fill else 0)
         buf = np.empty(nc + 1 if fill else 0, dtype=np.int64)
         for a in range(s, e):
-            if not want[a]:
+            if not want[a] or big_rank[a] >= 0:
                 continue
             xa0 = x0[a, 0]
             xa1 = x0[a, 1]

@@ -235,7 +235,10 @@ class Simulation:
             # a checkpoint from before the second-order prediction: first order at first
             aux["ddivv_eval"] = np.zeros(len(aux["divv_eval"]))
         self.aux = aux
-        self.nlist = nb.NeighbourList(**nl) if nl else None
+        # (the lists of a checkpoint that lacks some of their fields, from an older lucy, are
+        # made again at the next step)
+        fields = {f.name for f in dataclasses.fields(nb.NeighbourList)}
+        self.nlist = nb.NeighbourList(**nl) if nl and fields <= nl.keys() else None
         if box:
             self.box = Box(
                 dim=int(box["dim"]), size=box["size"], periodic=box["periodic"], lo=box["lo"]
