@@ -687,8 +687,9 @@ class Simulation:
             ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick),
         )
         A["t1"][active] = t_now + A["new_len"][active]
+        # the records of each active particle's inactive pairs, and room for one more
         rec_off = np.zeros(len(active) + 1, dtype=np.int64)
-        np.cumsum(cnt, out=rec_off[1:])
+        np.cumsum(cnt + 1, out=rec_off[1:])
         if lim > 0.0 and len(touched):
             self.n_woken += int(
                 ts.wake_up(
@@ -705,7 +706,7 @@ class Simulation:
                     numba.get_num_threads(),
                 )
             )
-        rec = self._buffer("rec", 8 * int(rec_off[-1]), np.float64).reshape(-1, 8)
+        rec = self._buffer("rec", 4 * int(rec_off[-1]), np.float64).reshape(-1, 4)
         frc.forces_block(
             active,
             A["is_active"],
@@ -730,6 +731,11 @@ class Simulation:
         )
         frc.scatter_impulses(
             touched,
+            active,
+            A["t0"],
+            A["t1"],
+            t_now,
+            self._tick,
             ub,
             cross,
             cnt,

@@ -251,6 +251,16 @@ def near_pairs(
 
 
 @njit(cache=True, inline="always")
+def pair_weights(t0c, t1c, t0d, t1d, t_now, tick):
+    """The leapfrog weights of a pair's impulse at block event ``t_now`` (integer times, ticks
+    of ``tick``): kappa = (tau- + tau+)/2 and tau+/2, tau- = t_now - max(t0_c, t0_d) the time
+    since the pair's last event, tau+ = min(t1_c, t1_d) - t_now that to its next."""
+    tau_m = t_now - max(t0c, t0d)
+    tau_p = min(t1c, t1d) - t_now
+    return 0.5 * (tau_m + tau_p) * tick, 0.5 * tau_p * tick
+
+
+@njit(cache=True, inline="always")
 def _pair(
     q,
     b,
@@ -556,10 +566,8 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
             sx = np.empty(m)
             sy = np.empty(m)
             sz = np.empty(m)
-            skf = np.empty(m)
-            shf = np.empty(m)
-            sku = np.empty(m)
-            shu = np.empty(m)
+            sf = np.empty(m)
+            su = np.empty(m)
             for ic in range(lo, hi):
                 c = active[ic]
                 mc = q[c, MASS]
@@ -634,10 +642,7 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
                     ay -= fr * dy
                     az -= fr * dz
                     duc += dup
-                    tau_m = t_now - max(t0c, t0[d])
-                    tau_p = min(t1c, t1[d]) - t_now
-                    half_p = 0.5 * tau_p * tick
-                    kap = 0.5 * (tau_m + tau_p) * tick
+                    kap, half_p = pair_weights(t0c, t1c, t0[d], t1[d], t_now, tick)
                     ix -= kap * fr * dx
                     iy -= kap * fr * dy
                     iz -= kap * fr * dz
@@ -646,25 +651,19 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
                     oy -= half_p * fr * dy
                     oz -= half_p * fr * dz
                     ou += half_p * dup
-                    # d's side of the pair, its impulse kappa m_c f (dx, dy, dz), to scratch (this
-                    # loop vectorises); the records of the inactive d after it
-                    frd = mc * fab
-                    dud = mc * dub
-                    skf[t] = kap * frd
-                    shf[t] = half_p * frd
-                    sku[t] = kap * dud
-                    shu[t] = half_p * dud
+                    # d's side of the pair, its rates m_c f (dx, dy, dz) and m_c dub, to scratch
+                    # (this loop vectorises); the records of the inactive d after it (their
+                    # weights kappa, tau+/2 are applied by scatter_impulses)
+                    sf[t] = mc * fab
+                    su[t] = mc * dub
                 for t in range(nn[ic]):
-                    if is_active[near[base + t]] == 0:
-                        rec[j, 0] = skf[t] * sx[t]
-                        rec[j, 1] = skf[t] * sy[t]
-                        rec[j, 2] = skf[t] * sz[t]
-                        rec[j, 3] = sku[t]
-                        rec[j, 4] = shf[t] * sx[t]
-                        rec[j, 5] = shf[t] * sy[t]
-                        rec[j, 6] = shf[t] * sz[t]
-                        rec[j, 7] = shu[t]
-                        j += 1
+                    # branch-free (is_active is unpredictable): every pair is written, the next
+                    # one overwrites an active d's (so each row has room for one more record)
+                    rec[j, 0] = sf[t] * sx[t]
+                    rec[j, 1] = sf[t] * sy[t]
+                    rec[j, 2] = sf[t] * sz[t]
+                    rec[j, 3] = su[t]
+                    j += 1 - is_active[near[base + t]]
                 acc[c, 0] = ax
                 acc[c, 1] = ay
                 acc[c, 2] = az
@@ -721,10 +720,11 @@ def forces_block(
     ``tick`` time units; t0/t1 are the current step bounds, t1 already updated for the new step
     of the active particles). Every due pair is evaluated in the row of an active particle c:
     ``dv`` and ``du_imp`` get c's impulses, ``dv_open``/``du_open`` their opening halves
-    (tau+ / 2), ``acc``/``du`` its full rates; the impulses of an inactive d (its own pair term,
-    d's side of ``_pair``) go to the records rec[rec_off[i] + j] (dv, du_imp, dv_open, du_open),
-    j counting the inactive entries of c's list of ``near_pairs`` (near, ub, nn; in the order
-    of its ``cross``), for ``scatter_impulses``."""
+    (tau+ / 2), ``acc``/``du`` its full rates; the rates of an inactive d from the pair (d's
+    side of ``_pair``: dv/dt, du/dt) go to the records rec[rec_off[i] + j], j counting the
+    inactive entries of c's list of ``near_pairs`` (near, ub, nn; in the order of its
+    ``cross``), for ``scatter_impulses`` (which weights them); rec_off[i + 1] - rec_off[i] must
+    exceed that count by one."""
     conduct = bool(alpha_u > 0.0 and evolve_u)
     _forces_block_compiled(
         int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
@@ -758,12 +758,29 @@ def forces_block(
 
 @njit(cache=True, parallel=True)
 def scatter_impulses(
-    touched, ub, cross, cnt, rec_off, rec, dv, dv_open, du_imp, du_open, evolve_u, threads
+    touched,
+    active,
+    t0,
+    t1,
+    t_now,
+    tick,
+    ub,
+    cross,
+    cnt,
+    rec_off,
+    rec,
+    dv,
+    dv_open,
+    du_imp,
+    du_open,
+    evolve_u,
+    threads,
 ):
     """The impulses of the inactive particles ``touched`` (ascending): the sums of their
-    records from ``forces_block`` (the record rec_off[i] + m is that of cross[ub[i] + m]), each
-    summed in record order: the result does not depend on the threads (each thread takes the
-    particles of one range of indices and reads every record; ``threads``: how many ranges)."""
+    records from ``forces_block`` (the record rec_off[i] + m is that of the pair of active[i]
+    and cross[ub[i] + m]), each weighted as ``forces_block`` weights the pair (kappa, tau+/2)
+    and summed in record order: the result does not depend on the threads (each thread takes
+    the particles of one range of indices and reads every record; ``threads``: how many)."""
     nrec = rec_off[cnt.shape[0]] if cnt.shape[0] else 0
     parts = index_parts(touched, threads, nrec)
     for part in prange(parts):
@@ -778,17 +795,21 @@ def scatter_impulses(
         for i in range(cnt.shape[0]):
             j0 = rec_off[i]
             base = ub[i]
+            c = active[i]
+            t0c = t0[c]
+            t1c = t1[c]
             for m in range(cnt[i]):
                 d = cross[base + m]
                 if d < lo or d >= hi:
                     continue
                 j = j0 + m
-                dv[d, 0] += rec[j, 0]
-                dv[d, 1] += rec[j, 1]
-                dv[d, 2] += rec[j, 2]
-                dv_open[d, 0] += rec[j, 4]
-                dv_open[d, 1] += rec[j, 5]
-                dv_open[d, 2] += rec[j, 6]
+                kap, half_p = pair_weights(t0c, t1c, t0[d], t1[d], t_now, tick)
+                dv[d, 0] += kap * rec[j, 0]
+                dv[d, 1] += kap * rec[j, 1]
+                dv[d, 2] += kap * rec[j, 2]
+                dv_open[d, 0] += half_p * rec[j, 0]
+                dv_open[d, 1] += half_p * rec[j, 1]
+                dv_open[d, 2] += half_p * rec[j, 2]
                 if evolve_u:
-                    du_imp[d] += rec[j, 3]
-                    du_open[d] += rec[j, 7]
+                    du_imp[d] += kap * rec[j, 3]
+                    du_open[d] += half_p * rec[j, 3]
