@@ -79,7 +79,7 @@ class NeighbourList:
     big_rows: np.ndarray  # (nbig,) int64 the big particles
     big_start: np.ndarray  # (nbig + 1,) int64: every b within R_B of big B in big_idx[...]
     big_idx: np.ndarray  # int32
-    cov_start: np.ndarray  # (N + 1,) int64: the big C with a within R_C in cov_idx[...]
+    cov_start: np.ndarray  # (N + 1,) int32: the big C with a within R_C in cov_idx[...]
     cov_idx: np.ndarray  # int32
 
     @property
@@ -420,7 +420,7 @@ def _big_search(
 def _transpose(rows, start, idx, n):
     # the searches of the big B = rows[i] (idx[start[i]:start[i + 1]]) turned round: for every
     # particle a, the B (other than a) whose search found a, in the order of rows (CSR)
-    cs = np.zeros(n + 1, dtype=np.int64)
+    cs = np.zeros(n + 1, dtype=INDEX)  # (4 bytes a particle, as idx's entries)
     for i in range(rows.shape[0]):
         for t in range(start[i], start[i + 1]):
             cs[idx[t] + 1] += 1 if idx[t] != rows[i] else 0
