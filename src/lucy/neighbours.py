@@ -280,10 +280,11 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
     ``ensure_built`` when first needed, from the positions and radii given here.
 
     The particles whose radius exceeds a cell ("big": a hot bubble's, or the outskirts') are
-    searched here, each from its own position over the cells within its radius, and kept apart
+    searched here, each from its own position over the cells its sphere meets, and kept apart
     from the cells' radii: else every cell they reach scans the cube of cells of the largest
     of them (measured on a 64^3 Sedov blast at t = 0.05, 3% of the particles big: the shocked
-    shell's lists cost 2.1x as much, all lists 1.2x)."""
+    shell's lists took 1.9x as long, all lists 1.3x; this search and its transposition cost
+    ~0.03 s there, so a lazy build that makes few lists pays more than before)."""
     n = len(x)
     start, rank = cell_starts(x, grid)
     used = [float(grid.width[k]) for k in range(3) if grid.ncell[k] > 1]
