@@ -1,6 +1,7 @@
 """3D Sedov-Taylor blast: global against individual (block) timesteps.
 
-    python benchmarks/sedov.py [--n 64] [--t-end 0.1] [--threads 2] [--events]
+    python benchmarks/sedov.py [--n 64] [--t-end 0.1] [--threads 2] [--events] [--repeat K]
+                               [--stepping both|global|individual]
 
 Runs the built-in ``sedov`` problem (gamma = 5/3, E = 1, rho = 1, hcp lattice of ~n^3 particles)
 to t_end twice, with ``time.stepping = "global"`` and ``"individual"``, and prints for each the
@@ -10,6 +11,8 @@ R_fit, the kernel-smoothed self-similar profile fitted to the particles; R_mass,
 the shocked mass; also the peak- and half-height radii) and the total-energy error. The numba
 compile is done on a tiny run first. ``--events``: the block events of the individual run by
 their number of active particles (events, updates, wall time, time per update, list builds).
+``--repeat K``: K runs of each, interleaved, and the median wall and CPU times (this machine is
+shared: its speed drifts by 10-20% between runs).
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+
+import numpy as np
 
 #: the classes of --events: block events with active particles in [lo, hi)
 EVENT_BINS = (0, 1000, 5000, 20000, 65000, 10**12)
@@ -90,6 +95,10 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=0.1)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--events", action="store_true", help="time the individual run's events")
+    ap.add_argument(
+        "--repeat", type=int, default=1, help="runs of each, interleaved (the median is reported)"
+    )
+    ap.add_argument("--stepping", choices=("both", "global", "individual"), default="both")
     args = ap.parse_args()
     import numba
 
@@ -102,7 +111,18 @@ def main() -> None:
         f"lucy {lucy.__version__}, numba {numba.__version__}, {numba.get_num_threads()} "
         f"threads; 3D Sedov n = {args.n}, t_end = {args.t_end}"
     )
-    rows = [run(args.n, args.t_end, s, args.events) for s in ("global", "individual")]
+    kinds = ("global", "individual") if args.stepping == "both" else (args.stepping,)
+    # interleaved (g, i, g, i, ...): a shared machine's drifts hit both alike
+    runs = [[run(args.n, args.t_end, s, args.events) for s in kinds] for _ in range(args.repeat)]
+    rows = []
+    for j, kind in enumerate(kinds):
+        each = sorted((r[j] for r in runs), key=lambda r: r["wall"])
+        med = dict(each[len(each) // 2])
+        if len(each) > 1:
+            print(f"{kind:>10s}: walls " + ", ".join(f"{r['wall']:.1f}" for r in each) + " s")
+            med["wall"] = float(np.median([r["wall"] for r in each]))
+            med["cpu"] = float(np.median([r["cpu"] for r in each]))
+        rows.append(med)
     for r in rows:
         errs = ", ".join(f"{k} {100 * r[k]:+.2f}%" for k in r if k.startswith("R_"))
         print(
@@ -111,9 +131,11 @@ def main() -> None:
             f"({r['updates'] / r['wall']:.3g}/s), {r['rebuilds']} list builds, "
             f"{r['woken']} woken; shock radius: {errs}; energy error {r['dE']:+.2e}"
         )
+    if args.events and kinds[-1] == "individual":
+        print_events(rows[-1]["events"])
+    if len(rows) < 2:
+        return
     g, i = rows
-    if args.events:
-        print_events(i["events"])
     print(
         f"individual / global: wall time x{i['wall'] / g['wall']:.3f} "
         f"(speed-up {g['wall'] / i['wall']:.2f}), updates x{i['updates'] / g['updates']:.3f}"

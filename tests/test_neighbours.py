@@ -21,11 +21,17 @@ def _check(x, radius, box, cell_factor=1.0):
     for a in range(len(x)):
         got = np.sort(nl.neighbours_of(a))
         assert np.array_equal(got, ref[a]), a
-    # lazy lists, made in two batches (a random half first), equal the full build's
+    # lazy lists, made in three batches, equal the full build's: a few first (made as if no
+    # particle were big), then a random half (the big ones apart), then the rest
     rng = np.random.default_rng(len(x))
     nl_l = nb.lazy_lists(x, radius, grid, capacity=10)
-    half = rng.permutation(len(x))[: len(x) // 2]
-    assert nb.ensure_built(nl_l, half) == len(half)  # those lists only
+    order = rng.permutation(len(x))
+    few = order[: len(x) // (2 * nb.SEPARATE_LISTS)]
+    assert nb.ensure_built(nl_l, few) == len(few)  # those lists only
+    assert nl_l.big_ready[0] == (not np.any(nl_l.big_rank >= 0))
+    half = order[: len(x) // 2]
+    assert nb.ensure_built(nl_l, half) == len(half) - len(few)
+    assert nl_l.big_ready[0]
     nb.ensure_built(nl_l, np.arange(len(x)))
     assert nb.ensure_built(nl_l, np.arange(len(x))) == 0  # nothing left to make
     for a in range(len(x)):

@@ -34,6 +34,7 @@ from .box import Box, _wrap_value
 
 INDEX = np.int32  # neighbour indices: half the memory traffic of int64, N < 2**31
 BIG_RADIUS = 1.0  # a particle is "big" (searched on its own) when R > this x the cell width
+SEPARATE_LISTS = 16  # lazy builds of more than N / this lists search the big ones apart
 
 
 @dataclass
@@ -75,11 +76,14 @@ class NeighbourList:
     cell_reach: np.ndarray  # (ncells,) largest small R of any cell reaching into the cell
     cell_rmax: np.ndarray  # (ncells,) largest small R in the cell
     # particles whose R exceeds a cell ("big"): searched from their own positions, not by cells
+    cell_reach_all: np.ndarray  # (ncells,) cell_reach and cell_rmax counting the big R too
+    cell_rmax_all: np.ndarray
     big_rank: np.ndarray  # (N,) int32: a's index in big_rows, or -1 for a small particle
     big_rows: np.ndarray  # (nbig,) int64 the big particles
-    big_start: np.ndarray  # (nbig + 1,) int64: every b within R_B of big B in big_idx[...]
+    big_ready: np.ndarray  # (1,) bool: the four below are made (when a build first needs them)
+    big_start: np.ndarray  # (nbig + 1,) int64: big B's own search found big_idx[...]
     big_idx: np.ndarray  # int32
-    cov_start: np.ndarray  # (N + 1,) int32: the big C with a within R_C in cov_idx[...]
+    cov_start: np.ndarray  # (N + 1,) int32: the big C whose search found a in cov_idx[...]
     cov_idx: np.ndarray  # int32
 
     @property
@@ -280,11 +284,12 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
     ``ensure_built`` when first needed, from the positions and radii given here.
 
     The particles whose radius exceeds a cell ("big": a hot bubble's, or the outskirts') are
-    searched here, each from its own position over the cells its sphere meets, and kept apart
-    from the cells' radii: else every cell they reach scans the cube of cells of the largest
-    of them (measured on a 64^3 Sedov blast at t = 0.05, 3% of the particles big: the shocked
-    shell's lists took 1.9x as long, all lists 1.3x; this search and its transposition cost
-    ~0.03 s there, so a lazy build that makes few lists pays more than before)."""
+    searched each from its own position over the cells its sphere meets (``_search_big``, when
+    a build first makes many lists), and kept apart from the cells' radii: else every cell they
+    reach scans the cube of cells of the largest of them (measured on a 64^3 Sedov blast at
+    t = 0.05, 3% of the particles big: the shocked shell's lists took 1.9x as long, all lists
+    1.3x; the search and its transposition cost ~0.03 s there, so that a build of a few lists
+    makes them as if no particle were big)."""
     n = len(x)
     start, rank = cell_starts(x, grid)
     used = [float(grid.width[k]) for k in range(3) if grid.ncell[k] > 1]
@@ -292,17 +297,13 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
     big_rows = np.flatnonzero(big).astype(np.int64)
     big_rank = np.full(n, -1, dtype=INDEX)
     big_rank[big_rows] = np.arange(len(big_rows), dtype=INDEX)
-    rmax = _cell_rmax(np.where(big, 0.0, radius), start, rank)
-    key = np.where(big, radius, -1.0)
-    args = (big_rows, x, radius, key, grid.lo, grid.width, grid.ncell, grid.period, start)
-    args = args + (rank,)
-    big_start = np.zeros(len(big_rows) + 1, dtype=np.int64)
-    _big_search(*args, big_start, np.zeros(1, dtype=INDEX), False)
-    np.cumsum(big_start, out=big_start)
-    big_idx = np.empty(int(big_start[-1]), dtype=INDEX)
-    _big_search(*args, big_start, big_idx, True)
-    cov_start, cov_idx = _transpose(big_rows, big_start, big_idx, n)
-    return NeighbourList(
+    # the cells' radii with the big particles (for a few lists, made as if none were big:
+    # then the big ones' own search, ``_search_big``, is not worth its cost) and without them
+    rmax_all = _cell_rmax(radius, start, rank)
+    rmax = _cell_rmax(np.where(big, 0.0, radius), start, rank) if len(big_rows) else rmax_all
+    reach_all = _cell_reach(rmax_all, grid.width, grid.ncell, grid.period)
+    reach = _cell_reach(rmax, grid.width, grid.ncell, grid.period) if len(big_rows) else reach_all
+    nl = NeighbourList(
         span=np.zeros((n, 2), dtype=np.int64),
         idx=np.empty(max(int(capacity), 64), dtype=INDEX),
         radius=radius,
@@ -315,15 +316,39 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
         grid_ncell=grid.ncell.copy(),
         cell_start=start,
         cell_rank=rank,
-        cell_reach=_cell_reach(rmax, grid.width, grid.ncell, grid.period),
+        cell_reach=reach,
         cell_rmax=rmax,
+        cell_reach_all=reach_all,
+        cell_rmax_all=rmax_all,
         big_rank=big_rank,
         big_rows=big_rows,
-        big_start=big_start,
-        big_idx=big_idx,
-        cov_start=cov_start,
-        cov_idx=cov_idx,
+        big_ready=np.zeros(1, dtype=np.bool_),
+        big_start=np.zeros(0, dtype=np.int64),
+        big_idx=np.zeros(0, dtype=INDEX),
+        cov_start=np.zeros(0, dtype=INDEX),
+        cov_idx=np.zeros(0, dtype=INDEX),
     )
+    if len(big_rows) == 0:
+        _search_big(nl)  # (nothing to search)
+    return nl
+
+
+def _search_big(nl: NeighbourList) -> None:
+    """The big particles' own searches and their transposition (``big_start``, ``big_idx``,
+    ``cov_start``, ``cov_idx``), as of the build."""
+    big = nl.big_rank >= 0
+    key = np.where(big, nl.radius, -1.0)
+    args = (nl.big_rows, nl.x0, nl.radius, key, nl.grid_lo, nl.grid_width, nl.grid_ncell)
+    args = args + (nl.period, nl.cell_start, nl.cell_rank)
+    big_start = np.zeros(len(nl.big_rows) + 1, dtype=np.int64)
+    _big_search(*args, big_start, np.zeros(1, dtype=INDEX), False)
+    np.cumsum(big_start, out=big_start)
+    big_idx = np.empty(int(big_start[-1]), dtype=INDEX)
+    _big_search(*args, big_start, big_idx, True)
+    nl.cov_start, nl.cov_idx = _transpose(nl.big_rows, big_start, big_idx, nl.n)
+    nl.big_start = big_start
+    nl.big_idx = big_idx
+    nl.big_ready[0] = True
 
 
 @njit(cache=True, inline="always")
@@ -485,6 +510,12 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         members = members[want[members]]  # in cell order
     lin_of_rank = np.empty_like(nl.cell_rank)
     lin_of_rank[nl.cell_rank] = np.arange(len(nl.cell_rank))
+    # few lists: made as if no particle were big (the big ones' search costs more than it
+    # saves them); else with the big ones apart (measured on the 64^3 Sedov state of
+    # ``lazy_lists``: the search 0.03 s, the lists 1.1 us each cheaper near them)
+    separate = bool(nl.big_ready[0]) or SEPARATE_LISTS * len(members) >= nl.n
+    if separate and not nl.big_ready[0]:
+        _search_big(nl)
     args = (
         cells,
         nl.x0,
@@ -496,9 +527,10 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         nl.cell_start,
         lin_of_rank,
         nl.cell_rank,
-        nl.cell_reach,
-        nl.cell_rmax,
+        nl.cell_reach if separate else nl.cell_reach_all,
+        nl.cell_rmax if separate else nl.cell_rmax_all,
         nl.big_rank,
+        separate,
         want,
     )
     counts = np.zeros(nl.n, dtype=np.int64)
@@ -512,7 +544,8 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         nl.cov_start,
         nl.cov_idx,
     )
-    _big_pairs(*big, counts, nl.span, np.zeros(1, INDEX), False)
+    if separate:
+        _big_pairs(*big, counts, nl.span, np.zeros(1, INDEX), False)
     start = int(nl.used[0])
     if len(members) == nl.n:
         np.cumsum(counts, out=nl.span[:, 1])
@@ -532,7 +565,8 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         grown[:start] = nl.idx[:start]
         nl.idx = grown
     _lazy_cells(*args, np.zeros(1, dtype=np.int64), nl.span, nl.idx, True)
-    _big_pairs(*big, counts, nl.span, nl.idx, True)
+    if separate:
+        _big_pairs(*big, counts, nl.span, nl.idx, True)
     nl.built[members] = True
     nl.used[0] = total
     return len(members)
@@ -609,15 +643,16 @@ def _lazy_cells(
     reach,
     rmax_cell,
     big_rank,
+    separate,
     want,
     counts,
     span,
     out,
     fill,
 ):
-    # For every small particle a (big_rank[a] < 0) with want[a] of the cells ``cells`` (Morton
-    # ranks): counts[a] = #small b with |x0_a - x0_b| < max(R_a, R_b) (fill=False); with fill,
-    # write them to out[span[a, 0]:].
+    # For every small particle a (big_rank[a] < 0; with ``separate`` false every particle
+    # counts as small) with want[a] of the cells ``cells`` (Morton ranks): counts[a] = #small b
+    # with |x0_a - x0_b| < max(R_a, R_b) (fill=False); with fill, write them to out[span[a, 0]:].
     # Cell by cell: the candidates (the particles of every cell within the largest radius of
     # the cell or of any cell reaching into it, less the cells that no radius of either side
     # reaches) are copied once, with their periodic shift, into contiguous arrays that each
@@ -681,7 +716,7 @@ def _lazy_cells(
                             # beyond every radius of this cell: only the b whose own radius
                             # reaches the cell's box can pair with it
                             for b in range(b0, b1):
-                                if big_rank[b] >= 0:
+                                if separate and big_rank[b] >= 0:
                                     continue
                                 bx = x0[b, 0] + s0
                                 by = x0[b, 1] + s1
@@ -701,7 +736,7 @@ def _lazy_cells(
                                 nc += 1
                             continue
                         for b in range(b0, b1):
-                            if big_rank[b] >= 0:
+                            if separate and big_rank[b] >= 0:
                                 continue
                             if sweep == 1:
                                 cx[nc] = x0[b, 0] + s0
@@ -719,7 +754,7 @@ def _lazy_cells(
         rr = np.empty(nc if fill else 0)
         buf = np.empty(nc + 1 if fill else 0, dtype=np.int64)
         for a in range(s, e):
-            if not want[a] or big_rank[a] >= 0:
+            if not want[a] or (separate and big_rank[a] >= 0):
                 continue
             xa0 = x0[a, 0]
             xa1 = x0[a, 1]
