@@ -468,7 +468,7 @@ def _big_pairs(
     members, reg, big_rank, big_start, big_idx, cov_start, cov_idx, counts, span, out, fill
 ):
     # the pairs with a big particle in the lists of ``members``: a big a's own search (see
-    # ``_big_cells``), then the big C whose search found a (r_aC < R_C; for a small a these are
+    # ``_big_search``), then the big C whose search found a (r_aC < R_C; for a small a these are
     # all its pairs with big ones, as R_a < R_C). counts[a] += their number (fill=False), or
     # with fill into out[span[a, 0] + reg[i]:], after the reg[i] entries of the cells' search
     for i in prange(members.shape[0]):
@@ -535,16 +535,16 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
     )
     counts = np.zeros(nl.n, dtype=np.int64)
     _lazy_cells(*args, counts, nl.span, np.zeros(1, INDEX), False)
-    big = (
-        members,
-        counts[members],  # the cells' part of each list; the big particles' pairs after it
-        nl.big_rank,
-        nl.big_start,
-        nl.big_idx,
-        nl.cov_start,
-        nl.cov_idx,
-    )
     if separate:
+        big = (
+            members,
+            counts[members],  # the cells' part of each list; the big particles' pairs after it
+            nl.big_rank,
+            nl.big_start,
+            nl.big_idx,
+            nl.cov_start,
+            nl.cov_idx,
+        )
         _big_pairs(*big, counts, nl.span, np.zeros(1, INDEX), False)
     start = int(nl.used[0])
     if len(members) == nl.n:
