@@ -28,10 +28,10 @@ def _check(x, radius, box, cell_factor=1.0):
     order = rng.permutation(len(x))
     few = order[: len(x) // (2 * nb.SEPARATE_LISTS)]
     assert nb.ensure_built(nl_l, few) == len(few)  # those lists only
-    assert nl_l.big_ready[0] == (not np.any(nl_l.big_rank >= 0))
+    assert not nl_l.big_ready[0]
     half = order[: len(x) // 2]
     assert nb.ensure_built(nl_l, half) == len(half) - len(few)
-    assert nl_l.big_ready[0]
+    assert nl_l.big_ready[0] == (len(nl_l.big_rows) > 0)
     nb.ensure_built(nl_l, np.arange(len(x)))
     assert nb.ensure_built(nl_l, np.arange(len(x))) == 0  # nothing left to make
     for a in range(len(x)):

@@ -78,7 +78,7 @@ class NeighbourList:
     # particles whose R exceeds a cell ("big"): searched from their own positions, not by cells
     cell_reach_all: np.ndarray  # (ncells,) cell_reach and cell_rmax counting the big R too
     cell_rmax_all: np.ndarray
-    big_rank: np.ndarray  # (N,) int32: a's index in big_rows, or -1 for a small particle
+    big_rank: np.ndarray  # (N,) int32: a's index in big_rows, or -1 for a small one (empty: none)
     big_rows: np.ndarray  # (nbig,) int64 the big particles
     big_ready: np.ndarray  # (1,) bool: the four below are made (when a build first needs them)
     big_start: np.ndarray  # (nbig + 1,) int64: big B's own search found big_idx[...]
@@ -275,7 +275,7 @@ def build_lists(x: np.ndarray, radius: np.ndarray, grid: Grid) -> NeighbourList:
     holds every b with r_ab < max(R_a, R_b). The lists keep ``radius`` (not a copy). Any grid
     works, but the search is fastest with cells of about the median radius."""
     nl = lazy_lists(x, radius, grid)
-    ensure_built(nl, np.arange(len(x), dtype=np.int64))
+    ensure_built(nl)
     return nl
 
 
@@ -293,16 +293,24 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
     n = len(x)
     start, rank = cell_starts(x, grid)
     used = [float(grid.width[k]) for k in range(3) if grid.ncell[k] > 1]
-    big = radius > BIG_RADIUS * (min(used) if used else math.inf)
+    width = min(used) if used else math.inf
+    big = radius > BIG_RADIUS * width
     big_rows = np.flatnonzero(big).astype(np.int64)
-    big_rank = np.full(n, -1, dtype=INDEX)
+    if 1024 * len(big_rows) < n or not (n and radius.max() > 2.0 * width):
+        # too few, or none more than two cells wide (a smooth flow's largest radii): then the
+        # cells' cubes grow by one cell at most, and no particle counts as big (the lists need
+        # no more memory than that)
+        big_rows = big_rows[:0]
+    big_rank = np.full(n if len(big_rows) else 0, -1, dtype=INDEX)
     big_rank[big_rows] = np.arange(len(big_rows), dtype=INDEX)
     # the cells' radii with the big particles (for a few lists, made as if none were big:
     # then the big ones' own search, ``_search_big``, is not worth its cost) and without them
     rmax_all = _cell_rmax(radius, start, rank)
-    rmax = _cell_rmax(np.where(big, 0.0, radius), start, rank) if len(big_rows) else rmax_all
     reach_all = _cell_reach(rmax_all, grid.width, grid.ncell, grid.period)
-    reach = _cell_reach(rmax, grid.width, grid.ncell, grid.period) if len(big_rows) else reach_all
+    rmax, reach = rmax_all, reach_all
+    if len(big_rows):
+        rmax = _cell_rmax(np.where(big, 0.0, radius), start, rank)
+        reach = _cell_reach(rmax, grid.width, grid.ncell, grid.period)
     nl = NeighbourList(
         span=np.zeros((n, 2), dtype=np.int64),
         idx=np.empty(max(int(capacity), 64), dtype=INDEX),
@@ -328,17 +336,13 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
         cov_start=np.zeros(0, dtype=INDEX),
         cov_idx=np.zeros(0, dtype=INDEX),
     )
-    if len(big_rows) == 0:
-        _search_big(nl)  # (nothing to search)
     return nl
 
 
 def _search_big(nl: NeighbourList) -> None:
     """The big particles' own searches and their transposition (``big_start``, ``big_idx``,
     ``cov_start``, ``cov_idx``), as of the build."""
-    big = nl.big_rank >= 0
-    key = np.where(big, nl.radius, -1.0)
-    args = (nl.big_rows, nl.x0, nl.radius, key, nl.grid_lo, nl.grid_width, nl.grid_ncell)
+    args = (nl.big_rows, nl.x0, nl.radius, nl.big_rank, nl.grid_lo, nl.grid_width, nl.grid_ncell)
     args = args + (nl.period, nl.cell_start, nl.cell_rank)
     big_start = np.zeros(len(nl.big_rows) + 1, dtype=np.int64)
     _big_search(*args, big_start, np.zeros(1, dtype=INDEX), False)
@@ -352,22 +356,22 @@ def _search_big(nl: NeighbourList) -> None:
 
 
 @njit(cache=True, inline="always")
-def _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, key, B, R):
+def _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R):
     # whether big B's search (centre y, shifted to b's image) finds b: r < R_B, and b small
-    # (key -1) or a big one "smaller" than B (key R_b). Branch-free, so that the loop vectorises.
+    # or a big one "smaller" than B. Branch-free, so that the loop vectorises.
     dx = x0[b, 0] - y0
     dx -= L0 * np.rint(dx * iL0)
     dy = x0[b, 1] - y1
     dy -= L1 * np.rint(dy * iL1)
     dz = x0[b, 2] - y2
     dz -= L2 * np.rint(dz * iL2)
-    kb = key[b]
+    kb = radius[b] if big_rank[b] >= 0 else -1.0
     return (dx * dx + dy * dy + dz * dz < R * R) & ((kb < R) | ((kb == R) & (b <= B)))
 
 
 @njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def _big_search(
-    rows, x0, radius, key, lo, width, ncell, period, cell_start, rank, start, out, fill
+    rows, x0, radius, big_rank, lo, width, ncell, period, cell_start, rank, start, out, fill
 ):
     # The big particles' own searches: for each big B = rows[i], every small b with
     # |x0_B - x0_b| < R_B and every big b as near that is "smaller" ((R_b, b) <= (R_B, B)), so
@@ -426,13 +430,17 @@ def _big_search(
                     c = rank[j0 + n0 * (j1 + n1 * j2)]
                     if fill:
                         for b in range(cell_start[c], cell_start[c + 1]):
-                            ok = _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, key, B, R)
+                            ok = _found(
+                                x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R
+                            )
                             buf[k] = b
                             k += 1 if ok else 0
                     else:
                         fk = 0.0
                         for b in range(cell_start[c], cell_start[c + 1]):
-                            ok = _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, key, B, R)
+                            ok = _found(
+                                x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R
+                            )
                             fk += 1.0 if ok else 0.0
                         k += int(fk)
         if fill:
@@ -464,56 +472,63 @@ def _transpose(rows, start, idx, n):
 
 
 @njit(cache=True, parallel=True)
-def _big_pairs(
-    members, reg, big_rank, big_start, big_idx, cov_start, cov_idx, counts, span, out, fill
-):
-    # the pairs with a big particle in the lists of ``members``: a big a's own search (see
+def _big_pairs(members, big_rank, big_start, big_idx, cov_start, cov_idx, counts, span, out, fill):
+    # the pairs with a big particle in the lists of ``members`` (empty: of every particle): a
+    # big a's own search (see
     # ``_big_search``), then the big C whose search found a (r_aC < R_C; for a small a these are
     # all its pairs with big ones, as R_a < R_C). counts[a] += their number (fill=False), or
-    # with fill into out[span[a, 0] + reg[i]:], after the reg[i] entries of the cells' search
-    for i in prange(members.shape[0]):
-        a = members[i]
+    # with fill into the end of a's list (after the entries of the cells' search)
+    every = members.shape[0] == 0
+    for i in prange(counts.shape[0] if every else members.shape[0]):
+        a = i if every else members[i]
         r = big_rank[a]
-        pos = span[a, 0] + reg[i] if fill else 0
-        k = 0
-        if r >= 0:
-            for t in range(big_start[r], big_start[r + 1]):
-                if fill:
-                    out[pos + k] = big_idx[t]
-                k += 1
-        for t in range(cov_start[a], cov_start[a + 1]):
-            if fill:
-                out[pos + k] = cov_idx[t]
-            k += 1
+        b0 = big_start[r] if r >= 0 else 0
+        nb = big_start[r + 1] - b0 if r >= 0 else 0
+        c0 = cov_start[a]
+        k = nb + cov_start[a + 1] - c0
         if not fill:
             counts[a] += k
+            continue
+        pos = span[a, 1] - k
+        for t in range(nb):
+            out[pos + t] = big_idx[b0 + t]
+        for t in range(k - nb):
+            out[pos + nb + t] = cov_idx[c0 + t]
 
 
-def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
-    """Make the lists of the particles ``parts`` not made yet (as of the build); returns how
-    many lists were made. Cell by cell: the candidates of a cell serve every list made in it."""
-    need = parts[~nl.built[parts]]
-    if len(need) == 0:
-        return 0
+def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
+    """Make the lists of the particles ``parts`` (default: all) not made yet (as of the build);
+    returns how many lists were made. Cell by cell: the candidates of a cell serve every list
+    made in it."""
     ncells = len(nl.cell_start) - 1
-    want = np.zeros(nl.n, dtype=np.bool_)
-    want[need] = True
-    if len(need) == nl.n:  # every list (the particles are in cell order)
+    full = parts is None and not nl.built.any()
+    if full:
+        # every list (the particles are in cell order); no index arrays of N entries: they
+        # would add to the peak memory, which the new lists set
         cells = np.arange(ncells, dtype=np.int64)
-        members = np.arange(nl.n, dtype=np.int64)
+        members = np.zeros(0, dtype=np.int64)  # (all)
+        nmem = nl.n
+        want = np.ones(nl.n, dtype=np.bool_)
     else:
+        need = np.flatnonzero(~nl.built) if parts is None else parts[~nl.built[parts]]
+        if len(need) == 0:
+            return 0
+        want = np.zeros(nl.n, dtype=np.bool_)
+        want[need] = True
         built_cell = np.zeros(ncells, dtype=np.bool_)
         cells = _cells_to_make(
             need, nl.x0, nl.grid_lo, nl.grid_width, nl.grid_ncell, nl.cell_rank, built_cell
         )
+        del need
         members = _members(cells, nl.cell_start)
         members = members[want[members]]  # in cell order
+        nmem = len(members)
     lin_of_rank = np.empty_like(nl.cell_rank)
     lin_of_rank[nl.cell_rank] = np.arange(len(nl.cell_rank))
     # few lists: made as if no particle were big (the big ones' search costs more than it
     # saves them); else with the big ones apart (measured on the 64^3 Sedov state of
     # ``lazy_lists``: the search 0.03 s, the lists 1.1 us each cheaper near them)
-    separate = bool(nl.big_ready[0]) or SEPARATE_LISTS * len(members) >= nl.n
+    separate = len(nl.big_rows) > 0 and (bool(nl.big_ready[0]) or SEPARATE_LISTS * nmem >= nl.n)
     if separate and not nl.big_ready[0]:
         _search_big(nl)
     args = (
@@ -533,12 +548,11 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         separate,
         want,
     )
-    counts = np.zeros(nl.n, dtype=np.int64)
+    counts = np.zeros(nl.n, dtype=INDEX)  # (list lengths)
     _lazy_cells(*args, counts, nl.span, np.zeros(1, INDEX), False)
     if separate:
         big = (
             members,
-            counts[members],  # the cells' part of each list; the big particles' pairs after it
             nl.big_rank,
             nl.big_start,
             nl.big_idx,
@@ -547,7 +561,7 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         )
         _big_pairs(*big, counts, nl.span, np.zeros(1, INDEX), False)
     start = int(nl.used[0])
-    if len(members) == nl.n:
+    if full:
         np.cumsum(counts, out=nl.span[:, 1])
         nl.span[:, 1] += start
         np.subtract(nl.span[:, 1], counts, out=nl.span[:, 0])
@@ -560,16 +574,19 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray) -> int:
         nl.span[members, 0] = ends - c
     if total > len(nl.idx):
         # exactly what is needed when every list is made at once, else room to grow
-        size = total if len(members) == nl.n else max(total, int(1.5 * len(nl.idx)))
+        size = total if full else max(total, int(1.5 * len(nl.idx)))
         grown = np.empty(size, dtype=INDEX)
         grown[:start] = nl.idx[:start]
         nl.idx = grown
     _lazy_cells(*args, np.zeros(1, dtype=np.int64), nl.span, nl.idx, True)
     if separate:
         _big_pairs(*big, counts, nl.span, nl.idx, True)
-    nl.built[members] = True
+    if full:
+        nl.built[:] = True
+    else:
+        nl.built[members] = True
     nl.used[0] = total
-    return len(members)
+    return nmem
 
 
 @njit(cache=True, parallel=True)
