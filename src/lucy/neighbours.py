@@ -155,17 +155,21 @@ def _part1by2(v):
     return v
 
 
+@njit(cache=True, inline="always")
+def _cell_of(x, a, lo, width, ncell):
+    # the cell (c0, c1, c2) of particle a (clamped to the grid)
+    c0 = min(max(int(math.floor((x[a, 0] - lo[0]) / width[0])), 0), ncell[0] - 1)
+    c1 = min(max(int(math.floor((x[a, 1] - lo[1]) / width[1])), 0), ncell[1] - 1)
+    c2 = min(max(int(math.floor((x[a, 2] - lo[2]) / width[2])), 0), ncell[2] - 1)
+    return c0, c1, c2
+
+
 @njit(cache=True, parallel=True)
 def _cell_ids(x, lo, width, ncell):
     n = x.shape[0]
     cid = np.empty(n, dtype=np.int64)
     for a in prange(n):
-        c0 = int(math.floor((x[a, 0] - lo[0]) / width[0]))
-        c1 = int(math.floor((x[a, 1] - lo[1]) / width[1]))
-        c2 = int(math.floor((x[a, 2] - lo[2]) / width[2]))
-        c0 = min(max(c0, 0), ncell[0] - 1)
-        c1 = min(max(c1, 0), ncell[1] - 1)
-        c2 = min(max(c2, 0), ncell[2] - 1)
+        c0, c1, c2 = _cell_of(x, a, lo, width, ncell)
         cid[a] = c0 + ncell[0] * (c1 + ncell[1] * c2)
     return cid
 
@@ -389,9 +393,7 @@ def _big_search(
         xb0 = x0[B, 0]
         xb1 = x0[B, 1]
         xb2 = x0[B, 2]
-        c0 = min(max(int(math.floor((xb0 - lo[0]) / width[0])), 0), n0 - 1)
-        c1 = min(max(int(math.floor((xb1 - lo[1]) / width[1])), 0), n1 - 1)
-        c2 = min(max(int(math.floor((xb2 - lo[2]) / width[2])), 0), n2 - 1)
+        c0, c1, c2 = _cell_of(x0, B, lo, width, ncell)
         # (on an axis whose every cell is visited, the nearest image instead of a shift)
         f0, m0, full0, f1, m1, full1, f2, m2, full2, L0, L1, L2, iL0, iL1, iL2 = _cube(
             c0, c1, c2, R, lo, width, ncell, period
@@ -817,9 +819,7 @@ def _cells_to_make(need, x0, lo, width, ncell, rank, built_cell):
     m = 0
     for i in range(need.shape[0]):
         a = need[i]
-        c0 = min(max(int(math.floor((x0[a, 0] - lo[0]) / width[0])), 0), ncell[0] - 1)
-        c1 = min(max(int(math.floor((x0[a, 1] - lo[1]) / width[1])), 0), ncell[1] - 1)
-        c2 = min(max(int(math.floor((x0[a, 2] - lo[2]) / width[2])), 0), ncell[2] - 1)
+        c0, c1, c2 = _cell_of(x0, a, lo, width, ncell)
         rk = rank[c0 + ncell[0] * (c1 + ncell[1] * c2)]
         if not built_cell[rk]:
             built_cell[rk] = True
