@@ -221,3 +221,25 @@ def test_no_false_alarm_from_the_flags_of_inactive_particles(tmp_path):
     sim.compute_density()
     assert sim.n_rebuilds == rebuilds  # no list was outgrown: nothing to rebuild
     assert np.all(sim._flag[sim.active] == dens.OK)
+
+
+@pytest.mark.parametrize("nrows", [7, 5000])  # one pass on one thread, and on the threads
+def test_rows_stats_of_several_arrays_at_once(nrows):
+    """The health check's (sum, min, max) over the rows of a block event, for every array in
+    one pass, equal numpy's; a NaN in a checked row makes its sum NaN, one elsewhere does not."""
+    from lucy.particles import rows_stats
+
+    rng = np.random.default_rng(3)
+    n = 20000
+    arrays = [rng.normal(size=n), rng.normal(size=(n, 3)), rng.uniform(1, 2, size=n)]
+    rows = np.sort(rng.choice(n, nrows, replace=False)).astype(np.int64)
+    arrays[2][rows[nrows // 2]] = np.nan
+    outside = np.setdiff1d(np.arange(n), rows)[0]
+    arrays[0][outside] = np.nan
+    got = rows_stats(arrays, rows)
+    for arr, (s, lo, hi) in zip(arrays[:2], got[:2], strict=True):
+        sel = arr[rows]
+        assert s == pytest.approx(sel.sum(), rel=1e-12, abs=1e-9)
+        assert (lo, hi) == (sel.min(), sel.max())
+    assert np.isnan(got[2][0])
+    assert rows_stats([], rows) == []

@@ -182,6 +182,62 @@ def _row_stats_serial(flat, rows):
     return _row_stats(flat, rows)
 
 
+def rows_stats(arrays: list[np.ndarray], rows: np.ndarray) -> list[tuple[float, float, float]]:
+    """``row_stats`` of several float arrays (N, ...) at once: one pass (one start of the
+    threads) for all of them."""
+    flats = tuple(np.ascontiguousarray(a).reshape(len(a), -1) for a in arrays)
+    if not flats:
+        return []
+    work = len(rows) * sum(f.shape[1] for f in flats)
+    out = (_rows_stats_parallel if work > 32768 else _rows_stats_serial)(flats, rows)
+    return [(float(s), float(lo), float(hi)) for s, lo, hi in out]
+
+
+@njit(cache=True, inline="always")
+def _rows_stats(flats, rows):
+    # (sum, min, max) of each array over the rows, in fixed chunks of rows (as ``_row_stats``)
+    chunk = 2048
+    nch = (rows.shape[0] + chunk - 1) // chunk
+    na = len(flats)
+    part = np.zeros((nch, na, 3))
+    for c in prange(nch):
+        for j in range(na):
+            f = flats[j]
+            s = 0.0
+            lo = np.inf
+            hi = -np.inf
+            for ii in range(c * chunk, min(rows.shape[0], (c + 1) * chunk)):
+                i = rows[ii]
+                for k in range(f.shape[1]):
+                    x = f[i, k]
+                    s += x
+                    lo = min(lo, x)
+                    hi = max(hi, x)
+            part[c, j, 0] = s
+            part[c, j, 1] = lo
+            part[c, j, 2] = hi
+    out = np.empty((na, 3))
+    for j in range(na):
+        out[j, 0] = 0.0
+        out[j, 1] = np.inf
+        out[j, 2] = -np.inf
+        for c in range(nch):
+            out[j, 0] += part[c, j, 0]
+            out[j, 1] = min(out[j, 1], part[c, j, 1])
+            out[j, 2] = max(out[j, 2], part[c, j, 2])
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _rows_stats_parallel(flats, rows):
+    return _rows_stats(flats, rows)
+
+
+@njit(cache=True)
+def _rows_stats_serial(flats, rows):
+    return _rows_stats(flats, rows)
+
+
 @njit(cache=True, parallel=True)
 def _gather_rows(src, order, out):
     for i in prange(order.shape[0]):

@@ -28,7 +28,7 @@ from .errors import HealthError, InputError, Interrupted, OutputError
 from .hydro import density as dens
 from .hydro import forces as frc
 from .hydro.viscosity import balsara_factors, cullen_dehnen, morris_monaghan
-from .particles import Particles, permuted, row_stats
+from .particles import Particles, permuted, row_stats, rows_stats
 from .physics import SWITCH_CD, SWITCH_MM, SWITCH_NONE, Physics
 
 ENERGY_HEADER = ["time", "step", "dt", "e_kin", "e_therm", "e_total", "px", "py", "pz"]
@@ -290,10 +290,11 @@ class Simulation:
         order = nb.spatial_order(p.x, grid)
         self._permute(order)
         radius = radius[order]
-        # with block steps, when few particles are active, the lists are made lazily: those of
-        # the particles an event reads, when it reads them (the shock of a blast moves fast and
-        # forces frequent rebuilds, but only its neighbourhood is active in between)
-        lazy = self.individual and self.active is not None and 4 * len(self.active) < p.n
+        # with block steps, unless every particle is active, the lists are made lazily: those
+        # of the particles an event reads, when it reads them (the shock of a blast moves fast
+        # and forces frequent rebuilds, but only its neighbourhood is active in between; an
+        # event with half of them active needs only their lists)
+        lazy = self.individual and self.active is not None and len(self.active) < p.n
         capacity = int(self.nlist.used[0]) if self.nlist is not None else 0
         # free the old lists and the pair-loop rows first (the rows are packed again as the
         # loops need them): the peak memory holds one set of lists
@@ -991,11 +992,13 @@ class Simulation:
             (name, getattr(p, name)) for name in p.array_names() if name not in self.HEALTH_EXEMPT
         ]
         arrays.append(("balsara", self.balsara))
+        arrays = [(name, arr) for name, arr in arrays if arr.dtype.kind == "f" and arr.size]
+        if rows is not None:
+            # (every array in one pass)
+            names = [a[0] for a in arrays]
+            known.update(zip(names, rows_stats([a[1] for a in arrays], rows), strict=True))
         for name, arr in arrays:
-            if arr.dtype.kind != "f" or arr.size == 0:
-                continue
             if rows is not None:
-                known[name] = row_stats(arr, rows)
                 total = known[name][0]
             else:
                 with np.errstate(all="ignore"):
