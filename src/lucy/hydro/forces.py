@@ -555,6 +555,12 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
     ):
         p0, p1, p2, i0, i1, i2 = inverse_periods(period)
         nact = active.shape[0]
+        # the records: of the inactive pairs only when they are fewer than a quarter (measured
+        # on a 64^3 Sedov event of 57 000 active, 5% of their pairs inactive: 25 against 34 ms)
+        npairs = 0
+        for ic in range(nact):
+            npairs += nn[ic]
+        few = 4 * (rec_off[nact] - nact) < npairs if nact else True
         chunk = 64
         for ich in prange((nact + chunk - 1) // chunk):
             # scratch for the inactive neighbours' impulses, sized to the chunk's longest list
@@ -656,14 +662,24 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
                     # weights kappa, tau+/2 are applied by scatter_impulses)
                     sf[t] = mc * fab
                     su[t] = mc * dub
-                for t in range(nn[ic]):
-                    # branch-free (is_active is unpredictable): every pair is written, the next
-                    # one overwrites an active d's (so each row has room for one more record)
-                    rec[j, 0] = sf[t] * sx[t]
-                    rec[j, 1] = sf[t] * sy[t]
-                    rec[j, 2] = sf[t] * sz[t]
-                    rec[j, 3] = su[t]
-                    j += 1 - is_active[near[base + t]]
+                if few:
+                    # few inactive pairs: those only (a branch mostly not taken)
+                    for t in range(nn[ic]):
+                        if is_active[near[base + t]] == 0:
+                            rec[j, 0] = sf[t] * sx[t]
+                            rec[j, 1] = sf[t] * sy[t]
+                            rec[j, 2] = sf[t] * sz[t]
+                            rec[j, 3] = su[t]
+                            j += 1
+                else:
+                    for t in range(nn[ic]):
+                        # branch-free (is_active is unpredictable): every pair is written, the
+                        # next one overwrites an active d's (each row has room for one more)
+                        rec[j, 0] = sf[t] * sx[t]
+                        rec[j, 1] = sf[t] * sy[t]
+                        rec[j, 2] = sf[t] * sz[t]
+                        rec[j, 3] = su[t]
+                        j += 1 - is_active[near[base + t]]
                 acc[c, 0] = ax
                 acc[c, 1] = ay
                 acc[c, 2] = az
