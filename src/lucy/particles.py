@@ -140,46 +140,7 @@ def permuted(arr: np.ndarray, order: np.ndarray) -> np.ndarray:
 def row_stats(arr: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
     """(sum, min, max) of the values of the rows ``rows`` of a float array (N, ...); the sum is
     not finite when one of them is not."""
-    flat = np.ascontiguousarray(arr).reshape(len(arr), -1)
-    # a few thousand rows (a typical block event) cost less than starting the threads
-    fn = _row_stats_parallel if len(rows) * flat.shape[1] > 32768 else _row_stats_serial
-    return fn(flat, rows)
-
-
-@njit(cache=True, inline="always")
-def _row_stats(flat, rows):
-    # per-chunk partial sums, minima and maxima (fixed chunks: the same sum for any thread count
-    # and either wrapper)
-    chunk = 2048
-    nch = (rows.shape[0] + chunk - 1) // chunk
-    ps = np.zeros(nch)
-    plo = np.full(nch, np.inf)
-    phi = np.full(nch, -np.inf)
-    for c in prange(nch):
-        s = 0.0
-        lo = np.inf
-        hi = -np.inf
-        for ii in range(c * chunk, min(rows.shape[0], (c + 1) * chunk)):
-            i = rows[ii]
-            for k in range(flat.shape[1]):
-                x = flat[i, k]
-                s += x
-                lo = min(lo, x)
-                hi = max(hi, x)
-        ps[c] = s
-        plo[c] = lo
-        phi[c] = hi
-    return ps.sum(), plo.min() if nch else np.inf, phi.max() if nch else -np.inf
-
-
-@njit(cache=True, parallel=True)
-def _row_stats_parallel(flat, rows):
-    return _row_stats(flat, rows)
-
-
-@njit(cache=True)
-def _row_stats_serial(flat, rows):
-    return _row_stats(flat, rows)
+    return rows_stats([arr], rows)[0]
 
 
 def rows_stats(arrays: list[np.ndarray], rows: np.ndarray) -> list[tuple[float, float, float]]:
@@ -188,6 +149,7 @@ def rows_stats(arrays: list[np.ndarray], rows: np.ndarray) -> list[tuple[float, 
     flats = tuple(np.ascontiguousarray(a).reshape(len(a), -1) for a in arrays)
     if not flats:
         return []
+    # a few thousand rows (a typical block event) cost less than starting the threads
     work = len(rows) * sum(f.shape[1] for f in flats)
     out = (_rows_stats_parallel if work > 32768 else _rows_stats_serial)(flats, rows)
     return [(float(s), float(lo), float(hi)) for s, lo, hi in out]
@@ -195,7 +157,8 @@ def rows_stats(arrays: list[np.ndarray], rows: np.ndarray) -> list[tuple[float, 
 
 @njit(cache=True, inline="always")
 def _rows_stats(flats, rows):
-    # (sum, min, max) of each array over the rows, in fixed chunks of rows (as ``_row_stats``)
+    # (sum, min, max) of each array over the rows: per-chunk partial sums, minima and maxima
+    # (fixed chunks: the same sum for any thread count and either wrapper)
     chunk = 2048
     nch = (rows.shape[0] + chunk - 1) // chunk
     na = len(flats)
