@@ -41,7 +41,10 @@ def _check(x, radius, box, cell_factor=1.0):
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
 @pytest.mark.parametrize("periodic", [True, False, "mixed"])
-def test_lists_equal_brute_force(dim, periodic, rng):
+@pytest.mark.parametrize("masks", [False, True])
+def test_lists_equal_brute_force(dim, periodic, masks, rng, monkeypatch):
+    # the lazy builds with the hits kept as bits between their two passes, or tested twice
+    monkeypatch.setattr(nb, "MASK_BYTES", 10**9 if masks else 0)
     n = 700
     x = np.zeros((n, 3))
     size = np.array([1.0, 0.7, 1.3])

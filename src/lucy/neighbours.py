@@ -29,12 +29,20 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 from .box import Box, _wrap_value
 
 INDEX = np.int32  # neighbour indices: half the memory traffic of int64, N < 2**31
 BIG_RADIUS = 1.0  # a particle is "big" (searched on its own) when R > this x the cell width
 SEPARATE_LISTS = 16  # lazy builds of more than N / this lists search the big ones apart
+# a lazy build keeps, from its counting pass, each list's hits as bits (1 a candidate), when they
+# take at most this many bytes a particle: the filling pass then reads them instead of testing
+# every candidate again (a full build, whose lists set the peak memory, tests them twice)
+MASK_BYTES = 64
+# _lazy_cells passes
+CANDIDATES, COUNT, COUNT_MASK, FILL, FILL_MASK = 0, 1, 2, 3, 4
+_POW2 = 2.0 ** np.arange(32)  # bit values of a 32-bit mask word (exact as float64)
 
 
 @dataclass
@@ -274,18 +282,29 @@ def cell_starts(x: np.ndarray, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
     return start, rank
 
 
-def build_lists(x: np.ndarray, radius: np.ndarray, grid: Grid) -> NeighbourList:
+def build_lists(
+    x: np.ndarray, radius: np.ndarray, grid: Grid, reuse: np.ndarray | None = None
+) -> NeighbourList:
     """Every neighbour list of particles sorted by ``spatial_order(x, grid)``: the list of a
     holds every b with r_ab < max(R_a, R_b). The lists keep ``radius`` (not a copy). Any grid
-    works, but the search is fastest with cells of about the median radius."""
-    nl = lazy_lists(x, radius, grid)
+    works, but the search is fastest with cells of about the median radius. ``reuse``: the
+    entries of old lists (no longer read), whose memory the new lists take when it suffices."""
+    nl = lazy_lists(x, radius, grid, reuse=reuse)
     ensure_built(nl)
     return nl
 
 
-def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0) -> NeighbourList:
+def lazy_lists(
+    x: np.ndarray,
+    radius: np.ndarray,
+    grid: Grid,
+    capacity: int = 0,
+    reuse: np.ndarray | None = None,
+) -> NeighbourList:
     """Lists of particles sorted by ``spatial_order(x, grid)``, none made yet: each is made by
-    ``ensure_built`` when first needed, from the positions and radii given here.
+    ``ensure_built`` when first needed, from the positions and radii given here (room for
+    ``capacity`` entries; ``reuse``: as for ``build_lists``, taken when it holds that many:
+    fresh memory costs a page fault every 4 KiB on first touch, ~0.8 ms/MB measured here).
 
     The particles whose radius exceeds a cell ("big": a hot bubble's, or the outskirts') are
     searched each from its own position over the cells its sphere meets (``_search_big``, when
@@ -317,7 +336,11 @@ def lazy_lists(x: np.ndarray, radius: np.ndarray, grid: Grid, capacity: int = 0)
         reach = _cell_reach(rmax, grid.width, grid.ncell, grid.period)
     nl = NeighbourList(
         span=np.zeros((n, 2), dtype=np.int64),
-        idx=np.empty(max(int(capacity), 64), dtype=INDEX),
+        idx=(
+            reuse
+            if reuse is not None and reuse.dtype == INDEX and len(reuse) >= max(capacity, 64)
+            else np.empty(max(int(capacity), 64), dtype=INDEX)
+        ),
         radius=radius,
         x0=x.copy(),
         period=grid.period.copy(),
@@ -551,7 +574,24 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
         want,
     )
     counts = np.zeros(nl.n, dtype=INDEX)  # (list lengths)
-    _lazy_cells(*args, counts, nl.span, np.zeros(1, INDEX), False)
+    no_idx = np.zeros(1, INDEX)
+    no_cand = np.zeros(1, dtype=np.int64)
+    moff = np.zeros(len(cells) + 1, dtype=np.int64)
+    mask = np.zeros(0, dtype=np.uint32)
+    if not full:
+        # the hits kept as bits when they fit in MASK_BYTES a particle (the candidates of each
+        # cell first: a list's bits are one per candidate of its cell)
+        ncand = np.zeros(len(cells), dtype=np.int64)
+        nlist = np.zeros(len(cells), dtype=INDEX)
+        _lazy_cells(*args, nlist, nl.span, no_idx, CANDIDATES, ncand, moff, mask)
+        np.cumsum(nlist * ((ncand + 31) >> 5), out=moff[1:])
+        if 4 * moff[-1] <= MASK_BYTES * nl.n:
+            mask = np.empty(int(moff[-1]), dtype=np.uint32)
+        del ncand, nlist
+    masked = len(mask) > 0
+    _lazy_cells(
+        *args, counts, nl.span, no_idx, COUNT_MASK if masked else COUNT, no_cand, moff, mask
+    )
     if separate:
         big = (
             members,
@@ -575,12 +615,17 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
         nl.span[members, 1] = ends
         nl.span[members, 0] = ends - c
     if total > len(nl.idx):
-        # exactly what is needed when every list is made at once, else room to grow
-        size = total if full else max(total, int(1.5 * len(nl.idx)))
-        grown = np.empty(size, dtype=INDEX)
-        grown[:start] = nl.idx[:start]
-        nl.idx = grown
-    _lazy_cells(*args, np.zeros(1, dtype=np.int64), nl.span, nl.idx, True)
+        # exactly what is needed when every list is made at once (the old entries freed
+        # first), else room to grow
+        if full:
+            nl.idx = None
+            nl.idx = np.empty(total, dtype=INDEX)
+        else:
+            grown = np.empty(max(total, int(1.5 * len(nl.idx))), dtype=INDEX)
+            grown[:start] = nl.idx[:start]
+            nl.idx = grown
+    fill = FILL_MASK if masked else FILL
+    _lazy_cells(*args, np.zeros(1, dtype=INDEX), nl.span, nl.idx, fill, no_cand, moff, mask)
     if separate:
         _big_pairs(*big, counts, nl.span, nl.idx, True)
     if full:
@@ -667,11 +712,18 @@ def _lazy_cells(
     counts,
     span,
     out,
-    fill,
+    mode,
+    ncand,
+    moff,
+    mask,
 ):
     # For every small particle a (big_rank[a] < 0; with ``separate`` false every particle
     # counts as small) with want[a] of the cells ``cells`` (Morton ranks): counts[a] = #small b
-    # with |x0_a - x0_b| < max(R_a, R_b) (fill=False); with fill, write them to out[span[a, 0]:].
+    # with |x0_a - x0_b| < max(R_a, R_b) (mode COUNT); FILL: write them to out[span[a, 0]:].
+    # CANDIDATES: ncand[ic] = the number of candidates of cell ic, counts[ic] = its particles
+    # to list; COUNT_MASK also writes the hits of each list as bits of 32-bit words (bit t of word
+    # w: candidate 32 w + t), mask[moff[ic] + slot * words:] (slot: the particle's rank among
+    # those of its cell, words = ceil(ncand / 32)); FILL_MASK writes the lists from those bits.
     # Cell by cell: the candidates (the particles of every cell within the largest radius of
     # the cell or of any cell reaching into it, less the cells that no radius of either side
     # reaches) are copied once, with their periodic shift, into contiguous arrays that each
@@ -706,7 +758,7 @@ def _lazy_cells(
         cr2 = np.empty(0)
         cid = np.empty(0, dtype=np.int64)
         nc = 0
-        for sweep in range(2):  # 0: count the candidates, 1: copy them
+        for sweep in range(1 if mode == CANDIDATES else 2):  # 0: count the candidates, 1: copy
             nc = 0
             for i2 in range(f2, f2 + m2):
                 d2 = 0.0 if full2 else max(abs(i2 - cc2) - 1, 0) * width[2]
@@ -770,17 +822,40 @@ def _lazy_cells(
                 cz = np.empty(nc)
                 cr2 = np.empty(nc)
                 cid = np.empty(nc, dtype=np.int64)
+        if mode == CANDIDATES:
+            ncand[ic] = nc
+            m = 0
+            for a in range(s, e):
+                m += 1 if want[a] and not (separate and big_rank[a] >= 0) else 0
+            counts[ic] = m
+            continue
+        fill = mode == FILL
         rr = np.empty(nc if fill else 0)
         buf = np.empty(nc + 1 if fill else 0, dtype=np.int64)
+        words = (nc + 31) >> 5
+        slot = 0
         for a in range(s, e):
             if not want[a] or (separate and big_rank[a] >= 0):
+                continue
+            base = moff[ic] + slot * words
+            slot += 1
+            if mode == FILL_MASK:
+                # the hits from their bits, in candidate order
+                pos = span[a, 0]
+                k = 0
+                for w in range(words):
+                    bits = np.uint64(mask[base + w])
+                    while bits:
+                        out[pos + k] = cid[32 * w + trailing_zeros(bits)]
+                        k += 1
+                        bits &= bits - np.uint64(1)
                 continue
             xa0 = x0[a, 0]
             xa1 = x0[a, 1]
             xa2 = x0[a, 2]
             ra2 = radius[a] * radius[a]
             k = 0
-            if not fill:
+            if mode == COUNT:
                 fk = 0.0
                 for j in range(nc):
                     dx = xa0 - cx[j]
@@ -791,7 +866,28 @@ def _lazy_cells(
                     dz -= L2 * np.rint(dz * iL2)
                     rr2 = dx * dx + dy * dy + dz * dz
                     fk += 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
-                k = int(fk)
+                counts[a] = int(fk)
+            elif mode == COUNT_MASK:
+                # a word's bits as the exact float sum of 2^t over its hits (a loop that
+                # vectorises, as the count's)
+                fk = 0.0
+                for w in range(words):
+                    j0 = 32 * w
+                    word = 0.0
+                    for t in range(min(32, nc - j0)):
+                        j = j0 + t
+                        dx = xa0 - cx[j]
+                        dx -= L0 * np.rint(dx * iL0)
+                        dy = xa1 - cy[j]
+                        dy -= L1 * np.rint(dy * iL1)
+                        dz = xa2 - cz[j]
+                        dz -= L2 * np.rint(dz * iL2)
+                        rr2 = dx * dx + dy * dy + dz * dz
+                        hit = 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
+                        word += hit * _POW2[t]
+                        fk += hit
+                    mask[base + w] = np.uint32(word)
+                counts[a] = int(fk)
             else:
                 for j in range(nc):
                     dx = xa0 - cx[j]
@@ -807,8 +903,6 @@ def _lazy_cells(
                 pos = span[a, 0]
                 for t in range(k):
                     out[pos + t] = buf[t]
-            if not fill:
-                counts[a] = k
 
 
 @njit(cache=True)

@@ -89,6 +89,7 @@ class Simulation:
         self.balsara = np.ones(particles.n)
         self._flag = np.zeros(particles.n, dtype=np.int8)
         self._pack: np.ndarray | None = None  # per-particle rows for the force loop
+        self._pack_stale = False  # the rows belong to an old order of the particles
         self._work: np.ndarray | None = None  # the rows the last block event changed
         self._buffers: dict[str, np.ndarray] = {}  # block-event scratch (see _buffer)
         # (lists, drifts, max drift, rows whose h changed since the check) of this block event
@@ -296,14 +297,21 @@ class Simulation:
         # event with half of them active needs only their lists)
         lazy = self.individual and self.active is not None and len(self.active) < p.n
         capacity = int(self.nlist.used[0]) if self.nlist is not None else 0
-        # free the old lists and the pair-loop rows first (the rows are packed again as the
-        # loops need them): the peak memory holds one set of lists
+        # the old lists go first: the peak memory holds one set of lists (their entries' memory
+        # serves the new ones: fresh memory costs page faults). So do the pair-loop rows of a
+        # full build (packed again as the loops need them); a lazy build keeps their memory,
+        # the rows refilled with NaN (see _pack_array)
+        reuse = self.nlist.idx if self.nlist is not None else None
         self.nlist = None
-        self._pack = None
-        if lazy:
-            self.nlist = nb.lazy_lists(p.x, radius, grid, capacity)
+        if lazy and self._pack is not None:
+            self._pack_stale = True
         else:
-            self.nlist = nb.build_lists(p.x, radius, grid)
+            self._pack = None
+        if lazy:
+            self.nlist = nb.lazy_lists(p.x, radius, grid, capacity, reuse=reuse)
+        else:
+            self.nlist = nb.build_lists(p.x, radius, grid, reuse=reuse)
+        del reuse
         self.n_rebuilds += 1
 
     def _lists_of(self, parts: np.ndarray) -> None:
@@ -474,7 +482,10 @@ class Simulation:
         checks."""
         if self._pack is None or self._pack.shape[0] != self.particles.n:
             self._pack = frc.empty_pack(self.particles.n)
+            self._pack_stale = True
+        if self._pack_stale:
             self._pack.fill(np.nan)
+            self._pack_stale = False
         return self._pack
 
     def _rows(self, rows: np.ndarray | None) -> np.ndarray:
