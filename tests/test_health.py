@@ -88,17 +88,21 @@ def test_nan_in_any_array_is_caught(tmp_path, monkeypatch, cfg):
     assert info.value.exit_code == 3
 
 
-@pytest.mark.parametrize("name,value", [("u", np.nan), ("rho", -1.0), ("v", np.inf)])
+@pytest.mark.parametrize(
+    "name,value", [("u", np.nan), ("rho", -1.0), ("v", np.inf), ("a", np.nan), ("omega", np.inf)]
+)
 def test_block_steps_check_the_rows_an_event_changed(tmp_path, monkeypatch, cfg, name, value):
     """With individual timesteps the checks read only the particles the event changed (the
-    active ones and their neighbours); a bad value there is caught and named."""
+    active ones, and the predicted state of their neighbours); a bad value there is caught and
+    named."""
     original = Simulation.step
     seen = {}
 
     def step(self, dt):
         original(self, dt)
         if self.step_count == 3:
-            i = int(self._work[len(self._work) // 2])
+            rows = self._work if name in Simulation.PREDICTED else self.active
+            i = int(rows[len(rows) // 2])
             getattr(self.particles, name)[i] = value
             seen["id"] = int(self.particles.ids[i])
 

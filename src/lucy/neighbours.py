@@ -758,6 +758,7 @@ def _lazy_cells(
         cr2 = np.empty(0)
         cid = np.empty(0, dtype=np.int64)
         nc = 0
+        ids_only = mode == FILL_MASK
         for sweep in range(1 if mode == CANDIDATES else 2):  # 0: count the candidates, 1: copy
             nc = 0
             for i2 in range(f2, f2 + m2):
@@ -799,10 +800,11 @@ def _lazy_cells(
                                 if e0 * e0 + e1 * e1 + e2 * e2 >= rb2:
                                     continue
                                 if sweep == 1:
-                                    cx[nc] = bx
-                                    cy[nc] = by
-                                    cz[nc] = bz
-                                    cr2[nc] = rb2
+                                    if not ids_only:
+                                        cx[nc] = bx
+                                        cy[nc] = by
+                                        cz[nc] = bz
+                                        cr2[nc] = rb2
                                     cid[nc] = b
                                 nc += 1
                             continue
@@ -810,17 +812,20 @@ def _lazy_cells(
                             if separate and big_rank[b] >= 0:
                                 continue
                             if sweep == 1:
-                                cx[nc] = x0[b, 0] + s0
-                                cy[nc] = x0[b, 1] + s1
-                                cz[nc] = x0[b, 2] + s2
-                                cr2[nc] = radius[b] * radius[b]
+                                if not ids_only:
+                                    cx[nc] = x0[b, 0] + s0
+                                    cy[nc] = x0[b, 1] + s1
+                                    cz[nc] = x0[b, 2] + s2
+                                    cr2[nc] = radius[b] * radius[b]
                                 cid[nc] = b
                             nc += 1
             if sweep == 0:
-                cx = np.empty(nc)
-                cy = np.empty(nc)
-                cz = np.empty(nc)
-                cr2 = np.empty(nc)
+                # (the filling from bits needs the candidates' ids only)
+                m = 0 if ids_only else nc
+                cx = np.empty(m)
+                cy = np.empty(m)
+                cz = np.empty(m)
+                cr2 = np.empty(m)
                 cid = np.empty(nc, dtype=np.int64)
         if mode == CANDIDATES:
             ncand[ic] = nc

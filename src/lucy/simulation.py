@@ -977,7 +977,16 @@ class Simulation:
             "pz": float(mom[2]),
         }
 
-    def check_health(self, dt: float | None = None, rows: np.ndarray | None = None) -> None:
+    #: what a block event changes of an inactive neighbour (its predicted state, drifted
+    #: density and h, and their pressure and sound speed)
+    PREDICTED: tuple[str, ...] = ("x", "v", "u", "rho", "h", "P", "cs")
+
+    def check_health(
+        self,
+        dt: float | None = None,
+        rows: np.ndarray | None = None,
+        predicted: np.ndarray | None = None,
+    ) -> None:
         """Stop (:class:`HealthError`, exit 3) when the state is unphysical.
 
         Checks (numpy reductions over the arrays, once per step): NaN/inf in any float array of
@@ -987,7 +996,9 @@ class Simulation:
         ParticleIDs, the quantity and the time; its ``indices`` attribute holds the offending
         particles (in memory order). ``rows``: check only these particles' values (those a
         block event changed; the positions of the others drift with their finite velocities),
-        except for the open-box extent, which is checked for every particle."""
+        except for the open-box extent, which is checked for every particle; ``predicted``
+        (with ``rows``): particles of which only the arrays of ``PREDICTED`` changed, checked
+        there only."""
         p = self.particles
 
         known: dict[str, tuple[float, float, float]] = {}
@@ -1005,9 +1016,12 @@ class Simulation:
         arrays.append(("balsara", self.balsara))
         arrays = [(name, arr) for name, arr in arrays if arr.dtype.kind == "f" and arr.size]
         if rows is not None:
-            # (every array in one pass)
-            names = [a[0] for a in arrays]
-            known.update(zip(names, rows_stats([a[1] for a in arrays], rows), strict=True))
+            # (every array in one pass; those of the predicted state over both sets of rows)
+            both = rows if predicted is None else np.concatenate([rows, predicted])
+            for sel, at in ((True, both), (False, rows)):
+                part = [a for a in arrays if (predicted is None or a[0] in self.PREDICTED) == sel]
+                stats_part = rows_stats([a[1] for a in part], at)
+                known.update(zip([a[0] for a in part], stats_part, strict=True))
         for name, arr in arrays:
             if rows is not None:
                 total = known[name][0]
@@ -1241,7 +1255,12 @@ class Simulation:
                         if land:
                             self.time = float(t_next)
                         # block steps: the rows the event changed
-                        self.check_health(rows=self._work if self.individual else None)
+                        if self.individual:
+                            self.check_health(
+                                rows=self.active, predicted=self._work[len(self.active) :]
+                            )
+                        else:
+                            self.check_health()
                         if self.step_count % every == 0 or land:
                             with _writing(energy_path):
                                 log.write(self._energy_row(dt, self.energies()))
