@@ -191,6 +191,9 @@ class Simulation:
         if self.nlist is not None:
             for f in dataclasses.fields(self.nlist):
                 d[f"nlist/{f.name}"] = getattr(self.nlist, f.name)
+            # the entries in use (the rest of the buffer is room for lazy lists, or a larger
+            # old set's memory)
+            d["nlist/idx"] = self.nlist.idx[: int(self.nlist.used[0])]
         d["box/dim"] = int(self.box.dim)
         d["box/size"] = self.box.size
         d["box/periodic"] = self.box.periodic
