@@ -18,6 +18,7 @@ shared: its speed drifts by 10-20% between runs).
 from __future__ import annotations
 
 import argparse
+import shutil
 import tempfile
 import time
 
@@ -54,7 +55,11 @@ def run(n: int, t_end: float, stepping: str, events: bool = False) -> dict:
 
         sim._block_event = timed
     w0, c0 = time.perf_counter(), time.process_time()
-    summary = sim.run(progress=False, quiet=True)
+    try:
+        summary = sim.run(progress=False, quiet=True)
+    finally:
+        # (the snapshots and checkpoints of a 64^3 run take ~0.6 GB)
+        shutil.rmtree(out, ignore_errors=True)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     p = sim.particles
     m = measure(
