@@ -372,10 +372,17 @@ def _search_big(nl: NeighbourList) -> None:
     args = (nl.big_rows, nl.x0, nl.radius, nl.big_rank, nl.grid_lo, nl.grid_width, nl.grid_ncell)
     args = args + (nl.period, nl.cell_start, nl.cell_rank)
     big_start = np.zeros(len(nl.big_rows) + 1, dtype=np.int64)
-    _big_search(*args, big_start, np.zeros(1, dtype=INDEX), False)
+    no_idx = np.zeros(1, dtype=INDEX)
+    # the mask words of each search (its hits kept as bits between the counting and filling
+    # passes, as in ``_lazy_cells``), then the counts, then the entries
+    woff = np.zeros(len(nl.big_rows) + 1, dtype=np.int64)
+    _big_search(*args, big_start, no_idx, CANDIDATES, woff, np.zeros(0, dtype=np.uint32))
+    np.cumsum(woff, out=woff)
+    mask = np.empty(int(woff[-1]), dtype=np.uint32)
+    _big_search(*args, big_start, no_idx, COUNT_MASK, woff, mask)
     np.cumsum(big_start, out=big_start)
     big_idx = np.empty(int(big_start[-1]), dtype=INDEX)
-    _big_search(*args, big_start, big_idx, True)
+    _big_search(*args, big_start, big_idx, FILL_MASK, woff, mask)
     nl.cov_start, nl.cov_idx = _transpose(nl.big_rows, big_start, big_idx, nl.n)
     nl.big_start = big_start
     nl.big_idx = big_idx
@@ -398,14 +405,30 @@ def _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R)
 
 @njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def _big_search(
-    rows, x0, radius, big_rank, lo, width, ncell, period, cell_start, rank, start, out, fill
+    rows,
+    x0,
+    radius,
+    big_rank,
+    lo,
+    width,
+    ncell,
+    period,
+    cell_start,
+    rank,
+    start,
+    out,
+    mode,
+    woff,
+    mask,
 ):
     # The big particles' own searches: for each big B = rows[i], every small b with
     # |x0_B - x0_b| < R_B and every big b as near that is "smaller" ((R_b, b) <= (R_B, B)), so
     # that the larger decides each pair of big ones and ``_transpose`` gives the other side.
-    # Counts to start[i + 1] (fill=False), or the entries to out[start[i]:] (fill). Each B
-    # visits the cells that its sphere meets (B's radii differ too much to share a cell's
-    # candidates), each cell with its periodic shift.
+    # Each B visits the cells that its sphere meets (B's radii differ too much to share a
+    # cell's candidates), each cell with its periodic shift. Modes: CANDIDATES: woff[i + 1] =
+    # the mask words of B's cells (ceil(cell size / 32) each); COUNT_MASK: the hits as bits of
+    # those words (from mask[woff[i]]) and their number to start[i + 1]; FILL_MASK: the
+    # entries to out[start[i]:] from the bits.
     n0 = ncell[0]
     n1 = ncell[1]
     n2 = ncell[2]
@@ -421,9 +444,8 @@ def _big_search(
         f0, m0, full0, f1, m1, full1, f2, m2, full2, L0, L1, L2, iL0, iL1, iL2 = _cube(
             c0, c1, c2, R, lo, width, ncell, period
         )
-        pos = start[i] if fill else 0
-        # (in fill, the count is known: the loop writes one past the last entry)
-        buf = np.empty(start[i + 1] - start[i] + 1 if fill else 0, dtype=np.int64)
+        pos = start[i]
+        wk = woff[i]
         k = 0
         for i2 in range(f2, f2 + m2):
             # the distance from B to the cell's slab (i unwrapped)
@@ -453,25 +475,49 @@ def _big_search(
                     j0 = i0 % n0
                     y0 = xb0 - (0.0 if full0 else ((i0 - j0) // n0) * period[0])
                     c = rank[j0 + n0 * (j1 + n1 * j2)]
-                    if fill:
-                        for b in range(cell_start[c], cell_start[c + 1]):
-                            ok = _found(
-                                x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R
-                            )
-                            buf[k] = b
-                            k += 1 if ok else 0
-                    else:
+                    b0 = cell_start[c]
+                    nw = (cell_start[c + 1] - b0 + 31) >> 5
+                    if mode == CANDIDATES:
+                        k += nw
+                    elif mode == COUNT_MASK:
+                        # (the float sum of 2^t over a word's hits: a loop that vectorises)
                         fk = 0.0
-                        for b in range(cell_start[c], cell_start[c + 1]):
-                            ok = _found(
-                                x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R
-                            )
-                            fk += 1.0 if ok else 0.0
+                        for w in range(nw):
+                            word = 0.0
+                            for t in range(min(32, cell_start[c + 1] - b0 - 32 * w)):
+                                ok = _found(
+                                    x0,
+                                    b0 + 32 * w + t,
+                                    y0,
+                                    y1,
+                                    y2,
+                                    L0,
+                                    L1,
+                                    L2,
+                                    iL0,
+                                    iL1,
+                                    iL2,
+                                    radius,
+                                    big_rank,
+                                    B,
+                                    R,
+                                )
+                                hit = 1.0 if ok else 0.0
+                                word += hit * _POW2[t]
+                                fk += hit
+                            mask[wk + w] = np.uint32(word)
                         k += int(fk)
-        if fill:
-            for t in range(k):
-                out[pos + t] = buf[t]
-        else:
+                    else:
+                        for w in range(nw):
+                            bits = np.uint64(mask[wk + w])
+                            while bits:
+                                out[pos + k] = b0 + 32 * w + trailing_zeros(bits)
+                                k += 1
+                                bits &= bits - np.uint64(1)
+                    wk += nw
+        if mode == CANDIDATES:
+            woff[i + 1] = k
+        elif mode == COUNT_MASK:
             start[i + 1] = k
 
 
