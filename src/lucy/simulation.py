@@ -809,8 +809,9 @@ class Simulation:
         flag = self._buffers.get("touched_flag")
         if flag is None or len(flag) != n:
             flag = self._buffers["touched_flag"] = np.zeros(n, dtype=np.int8)
-        if 16 * len(act) > n:
-            # many active: a parallel marking pass, then one scan of the flags
+        if 128 * len(act) > n:
+            # many active: a parallel marking pass, then one scan of the flags (64^3 Sedov
+            # events of ~3 700 active: 1.4 ms against 2.6 ms collected one by one)
             ts.mark_touched(act, self.aux["is_active"], nl.span, nl.idx, flag)
             touched = np.flatnonzero(flag).astype(np.int64)
             flag[touched] = 0
