@@ -738,6 +738,21 @@ def _cell_reach(rmax, width, ncell, period):
     return reach
 
 
+@njit(cache=True, inline="always")
+def _cand_r2(xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, wrap):
+    # |x_a - candidate j|^2, with the nearest image on the axes whose every cell is visited
+    # (``wrap``, a constant at each call: without it the candidates carry their cells' shifts
+    # and the loop skips the wrap, ~25% of the test)
+    dx = xa0 - cx[j]
+    dy = xa1 - cy[j]
+    dz = xa2 - cz[j]
+    if wrap:
+        dx -= L0 * np.rint(dx * iL0)
+        dy -= L1 * np.rint(dy * iL1)
+        dz -= L2 * np.rint(dz * iL2)
+    return dx * dx + dy * dy + dz * dz
+
+
 @njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def _lazy_cells(
     cells,
@@ -884,6 +899,7 @@ def _lazy_cells(
         rr = np.empty(nc if fill else 0)
         buf = np.empty(nc + 1 if fill else 0, dtype=np.int64)
         words = (nc + 31) >> 5
+        wrap = L0 != 0.0 or L1 != 0.0 or L2 != 0.0
         slot = 0
         for a in range(s, e):
             if not want[a] or (separate and big_rank[a] >= 0):
@@ -906,17 +922,21 @@ def _lazy_cells(
             xa2 = x0[a, 2]
             ra2 = radius[a] * radius[a]
             k = 0
+            # (two copies of each loop: with the wrap and without, the usual case)
             if mode == COUNT:
                 fk = 0.0
-                for j in range(nc):
-                    dx = xa0 - cx[j]
-                    dx -= L0 * np.rint(dx * iL0)
-                    dy = xa1 - cy[j]
-                    dy -= L1 * np.rint(dy * iL1)
-                    dz = xa2 - cz[j]
-                    dz -= L2 * np.rint(dz * iL2)
-                    rr2 = dx * dx + dy * dy + dz * dz
-                    fk += 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
+                if wrap:
+                    for j in range(nc):
+                        rr2 = _cand_r2(
+                            xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, True
+                        )
+                        fk += 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
+                else:
+                    for j in range(nc):
+                        rr2 = _cand_r2(
+                            xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, False
+                        )
+                        fk += 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
                 counts[a] = int(fk)
             elif mode == COUNT_MASK:
                 # a word's bits as the exact float sum of 2^t over its hits (a loop that
@@ -925,29 +945,37 @@ def _lazy_cells(
                 for w in range(words):
                     j0 = 32 * w
                     word = 0.0
-                    for t in range(min(32, nc - j0)):
-                        j = j0 + t
-                        dx = xa0 - cx[j]
-                        dx -= L0 * np.rint(dx * iL0)
-                        dy = xa1 - cy[j]
-                        dy -= L1 * np.rint(dy * iL1)
-                        dz = xa2 - cz[j]
-                        dz -= L2 * np.rint(dz * iL2)
-                        rr2 = dx * dx + dy * dy + dz * dz
-                        hit = 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
-                        word += hit * _POW2[t]
-                        fk += hit
+                    if wrap:
+                        for t in range(min(32, nc - j0)):
+                            j = j0 + t
+                            rr2 = _cand_r2(
+                                xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, True
+                            )
+                            hit = 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
+                            word += hit * _POW2[t]
+                            fk += hit
+                    else:
+                        for t in range(min(32, nc - j0)):
+                            j = j0 + t
+                            rr2 = _cand_r2(
+                                xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, False
+                            )
+                            hit = 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
+                            word += hit * _POW2[t]
+                            fk += hit
                     mask[base + w] = np.uint32(word)
                 counts[a] = int(fk)
             else:
-                for j in range(nc):
-                    dx = xa0 - cx[j]
-                    dx -= L0 * np.rint(dx * iL0)
-                    dy = xa1 - cy[j]
-                    dy -= L1 * np.rint(dy * iL1)
-                    dz = xa2 - cz[j]
-                    dz -= L2 * np.rint(dz * iL2)
-                    rr[j] = dx * dx + dy * dy + dz * dz
+                if wrap:
+                    for j in range(nc):
+                        rr[j] = _cand_r2(
+                            xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, True
+                        )
+                else:
+                    for j in range(nc):
+                        rr[j] = _cand_r2(
+                            xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, False
+                        )
                 for j in range(nc):
                     buf[k] = cid[j]
                     k += 1 if rr[j] < max(ra2, cr2[j]) else 0
