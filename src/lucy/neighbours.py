@@ -283,12 +283,14 @@ def cell_starts(x: np.ndarray, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build_lists(
-    x: np.ndarray, radius: np.ndarray, grid: Grid, reuse: np.ndarray | None = None
+    x: np.ndarray, radius: np.ndarray, grid: Grid, reuse: list[np.ndarray] | None = None
 ) -> NeighbourList:
     """Every neighbour list of particles sorted by ``spatial_order(x, grid)``: the list of a
     holds every b with r_ab < max(R_a, R_b). The lists keep ``radius`` (not a copy). Any grid
-    works, but the search is fastest with cells of about the median radius. ``reuse``: the
-    entries of old lists (no longer read), whose memory the new lists take when it suffices."""
+    works, but the search is fastest with cells of about the median radius. ``reuse``: a list
+    holding the entries of old lists (no longer read), whose memory the new lists take when it
+    suffices; the array is popped from it, so that the caller holds no reference (it is freed
+    before a larger one is made: the peak memory holds one set of lists)."""
     nl = lazy_lists(x, radius, grid, reuse=reuse)
     ensure_built(nl)
     return nl
@@ -299,7 +301,7 @@ def lazy_lists(
     radius: np.ndarray,
     grid: Grid,
     capacity: int = 0,
-    reuse: np.ndarray | None = None,
+    reuse: list[np.ndarray] | None = None,
 ) -> NeighbourList:
     """Lists of particles sorted by ``spatial_order(x, grid)``, none made yet: each is made by
     ``ensure_built`` when first needed, from the positions and radii given here (room for
@@ -334,13 +336,13 @@ def lazy_lists(
     if len(big_rows):
         rmax = _cell_rmax(np.where(big, 0.0, radius), start, rank)
         reach = _cell_reach(rmax, grid.width, grid.ncell, grid.period)
+    idx = reuse.pop() if reuse else None
+    if idx is None or idx.dtype != INDEX or len(idx) < max(capacity, 64):
+        idx = None  # (freed first)
+        idx = np.empty(max(int(capacity), 64), dtype=INDEX)
     nl = NeighbourList(
         span=np.zeros((n, 2), dtype=np.int64),
-        idx=(
-            reuse
-            if reuse is not None and reuse.dtype == INDEX and len(reuse) >= max(capacity, 64)
-            else np.empty(max(int(capacity), 64), dtype=INDEX)
-        ),
+        idx=idx,
         radius=radius,
         x0=x.copy(),
         period=grid.period.copy(),
@@ -660,9 +662,9 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
         total = int(ends[-1]) if len(ends) else start
         nl.span[members, 1] = ends
         nl.span[members, 0] = ends - c
-    if total > len(nl.idx):
+    if total > len(nl.idx) or (full and len(nl.idx) > total + total // 4):
         # exactly what is needed when every list is made at once (the old entries freed
-        # first), else room to grow
+        # first; also when they took much more), else room to grow
         if full:
             nl.idx = None
             nl.idx = np.empty(total, dtype=INDEX)

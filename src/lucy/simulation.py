@@ -304,7 +304,7 @@ class Simulation:
         # serves the new ones: fresh memory costs page faults). So do the pair-loop rows of a
         # full build (packed again as the loops need them); a lazy build keeps their memory,
         # the rows refilled with NaN (see _pack_array)
-        reuse = self.nlist.idx if self.nlist is not None else None
+        reuse = [self.nlist.idx] if self.nlist is not None else None
         self.nlist = None
         if lazy and self._pack is not None:
             self._pack_stale = True
