@@ -145,6 +145,14 @@ def main() -> None:
         f"individual / global: wall time x{i['wall'] / g['wall']:.3f} "
         f"(speed-up {g['wall'] / i['wall']:.2f}), updates x{i['updates'] / g['updates']:.3f}"
     )
+    if len(runs) > 1:
+        # each pair ran back to back: its ratio is the least touched by the machine's drifts
+        pairs = sorted(r[0]["wall"] / r[1]["wall"] for r in runs)
+        print(
+            "speed-up of each interleaved pair: "
+            + ", ".join(f"{x:.2f}" for x in pairs)
+            + f" (median {float(np.median(pairs)):.2f})"
+        )
 
 
 if __name__ == "__main__":
