@@ -1020,7 +1020,8 @@ class Simulation:
         arrays.append(("balsara", self.balsara))
         arrays = [(name, arr) for name, arr in arrays if arr.dtype.kind == "f" and arr.size]
         if rows is not None:
-            # (every array in one pass; those of the predicted state over both sets of rows)
+            # (two passes: the predicted state's arrays over both sets of rows, the others
+            # over the active ones)
             both = rows if predicted is None else np.concatenate([rows, predicted])
             for sel, at in ((True, both), (False, rows)):
                 part = [a for a in arrays if (predicted is None or a[0] in self.PREDICTED) == sel]
