@@ -755,6 +755,21 @@ def _cand_r2(xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, wrap):
     return dx * dx + dy * dy + dz * dz
 
 
+@njit(cache=True, inline="always")
+def _mask_word(xa0, xa1, xa2, cx, cy, cz, cr2, ra2, j0, nc, L0, L1, L2, iL0, iL1, iL2, wrap):
+    # the hits of candidates j0 .. j0 + 31 as the exact float sum of 2^t (a loop that
+    # vectorises), and their number
+    word = 0.0
+    hits = 0.0
+    for t in range(min(32, nc - j0)):
+        j = j0 + t
+        rr2 = _cand_r2(xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, wrap)
+        hit = 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
+        word += hit * _POW2[t]
+        hits += hit
+    return word, hits
+
+
 @njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 def _lazy_cells(
     cells,
@@ -946,25 +961,48 @@ def _lazy_cells(
                 fk = 0.0
                 for w in range(words):
                     j0 = 32 * w
-                    word = 0.0
+                    # (the wrap a constant in each call: two copies of the loop)
                     if wrap:
-                        for t in range(min(32, nc - j0)):
-                            j = j0 + t
-                            rr2 = _cand_r2(
-                                xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, True
-                            )
-                            hit = 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
-                            word += hit * _POW2[t]
-                            fk += hit
+                        word, hits = _mask_word(
+                            xa0,
+                            xa1,
+                            xa2,
+                            cx,
+                            cy,
+                            cz,
+                            cr2,
+                            ra2,
+                            j0,
+                            nc,
+                            L0,
+                            L1,
+                            L2,
+                            iL0,
+                            iL1,
+                            iL2,
+                            True,
+                        )
                     else:
-                        for t in range(min(32, nc - j0)):
-                            j = j0 + t
-                            rr2 = _cand_r2(
-                                xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, False
-                            )
-                            hit = 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
-                            word += hit * _POW2[t]
-                            fk += hit
+                        word, hits = _mask_word(
+                            xa0,
+                            xa1,
+                            xa2,
+                            cx,
+                            cy,
+                            cz,
+                            cr2,
+                            ra2,
+                            j0,
+                            nc,
+                            L0,
+                            L1,
+                            L2,
+                            iL0,
+                            iL1,
+                            iL2,
+                            False,
+                        )
+                    fk += hits
                     mask[base + w] = np.uint32(word)
                 counts[a] = int(fk)
             else:
