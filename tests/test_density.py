@@ -85,3 +85,24 @@ def test_fixed_h_sums_without_iterating(tmp_path):
     np.testing.assert_array_equal(q.h[order], h0)
     np.testing.assert_allclose(q.rho, _brute_density(q.x, q.m, q.h, box, dim=2), rtol=1e-12)
     assert np.all(q.omega == 1.0)
+
+
+def test_density_in_an_offset_periodic_box(tmp_path):
+    """Particles far from the periodic walls sum plain differences (no minimum image): in a box
+    whose corner is not the origin the walls are at lo and lo + L, and the density still
+    equals the brute-force minimum-image sum, near the walls and inside."""
+    from lucy.box import Box
+
+    p, box = lattice_box(3, 12, lattice="close-packed", jitter=0.3)
+    lo = np.array([-0.37, 0.25, 0.2])
+    p.x += lo
+    box = Box(dim=3, size=box.size, periodic=box.periodic, lo=lo)
+    sim = sim_from_particles(p, box, tmp_path, hydro={"h_mode": "fixed"})
+    sim.compute_density()
+    q = sim.particles
+    np.testing.assert_allclose(q.rho, _brute_density(q.x, q.m, q.h, box), rtol=1e-12)
+    # both branches ran: some particles are a kernel support from every wall, some are not
+    y = q.x - lo
+    r = sim.physics.support * q.h[:, None]
+    inside = np.all((y >= r) & (box.size - y >= r), axis=1)
+    assert 0 < inside.sum() < q.n

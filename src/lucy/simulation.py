@@ -399,6 +399,7 @@ class Simulation:
                 self._flag,
                 nl.span,
                 nl.idx,
+                self.box.lo,
                 nl.period,
                 hmax,
                 ph.kid,

@@ -40,10 +40,8 @@ OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def _gather(a, r2max, q, span, idx, period, bx, by, bz, bb):
-    # the separations of a's whole list (periodic minimum image dx - L rint(dx/L)), kept
-    # (branch-free compaction into bx, by, bz, bb) when r^2 < r2max; returns how many
-    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
+def _gather_loop(a, r2max, q, span, idx, p0, p1, p2, i0, i1, i2, wrap, bx, by, bz, bb):
+    # the loop of ``_gather``, inlined with ``wrap`` a constant
     xa0 = q[a, 0]
     xa1 = q[a, 1]
     xa2 = q[a, 2]
@@ -52,13 +50,38 @@ def _gather(a, r2max, q, span, idx, period, bx, by, bz, bb):
     nc = 0
     for t in range(nk):
         b = idx[k0 + t]
-        dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
+        if wrap:
+            dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
+        else:
+            dx = xa0 - q[b, 0]
+            dy = xa1 - q[b, 1]
+            dz = xa2 - q[b, 2]
         bx[nc] = dx
         by[nc] = dy
         bz[nc] = dz
         bb[nc] = b
         nc += 1 if dx * dx + dy * dy + dz * dz < r2max else 0
     return nc
+
+
+@njit(cache=True, inline="always")
+def _gather(a, r2max, q, span, idx, lo, period, bx, by, bz, bb):
+    # the separations of a's whole list (periodic minimum image dx - L rint(dx/L)), kept
+    # (branch-free compaction into bx, by, bz, bb) when r^2 < r2max; returns how many.
+    # Positions lie in [lo, lo + L) (wrapped at every drift): when a is at least
+    # R = sqrt(r2max) from both walls of every periodic axis, each b with |dx_min| < R is its
+    # own nearest image (x_a - dx_min is in the box), and any other b's plain |dx| >= its
+    # |dx_min| >= R drops it, so the plain difference keeps the same pairs, bit for bit
+    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
+    r = math.sqrt(r2max)
+    wrap = False
+    for k in range(3):
+        if period[k] > 0.0:
+            y = q[a, k] - lo[k]
+            wrap |= y < r or period[k] - y < r
+    if wrap:
+        return _gather_loop(a, r2max, q, span, idx, p0, p1, p2, i0, i1, i2, True, bx, by, bz, bb)
+    return _gather_loop(a, r2max, q, span, idx, p0, p1, p2, i0, i1, i2, False, bx, by, bz, bb)
 
 
 @njit(cache=True, inline="always")
@@ -125,6 +148,7 @@ def _density_compiled(kid: int):
         flag,
         span,
         idx,
+        lo,
         period,
         hmax,
         dim,
@@ -162,7 +186,7 @@ def _density_compiled(kid: int):
                     if ha > hkept:
                         hkept = ha * (1.0 + GATHER_MARGIN) if mode == MODE_GRADH else ha
                         nc = _gather(
-                            a, (support * hkept) ** 2, q, span, idx, period, bx, by, bz, bb
+                            a, (support * hkept) ** 2, q, span, idx, lo, period, bx, by, bz, bb
                         )
                     sums = _sums(a, ha, nc, q, sgn, kid, dim, full, bx, by, bz, bb)
                     if mode != MODE_GRADH:
@@ -234,6 +258,7 @@ def density(
     flag,
     span,
     idx,
+    lo,
     period,
     hmax,
     kid,
@@ -261,6 +286,7 @@ def density(
     guess of h already satisfies the tolerance costs one pass over its neighbours.
     ``ratio[a]`` = (1/rho_a) sum_b sgn_b m_b W_ab (Cullen & Dehnen 2010, eq. 17, with
     sgn_b = sign of div v_b, or zeros when unused).
+    ``lo``: the box's lower corner (positions lie in [lo, lo + period) on periodic axes).
     hmax[a] is the largest h the neighbour list of a can serve. flag[a] is set to NEED_LIST when
     h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
     """
@@ -278,6 +304,7 @@ def density(
         flag,
         span,
         idx,
+        lo,
         period,
         hmax,
         dim,
