@@ -86,6 +86,12 @@ def test_sigterm_then_resume_is_bitwise_identical(tmp_path):
     of every snapshot (and energy.csv) with an uninterrupted run."""
     cfg = _config(tmp_path, t_end=1.0, dt=0.125, every=20)
     ref, run = tmp_path / "ref", tmp_path / "run"
+    # the runs compared use the same compiled code: on an empty numba cache the first process
+    # compiles its own, which rounds differently from the cached code (lucy.jit), so warm it
+    warm = _lucy(
+        "run", _config(tmp_path, t_end=0.01, name="w.toml"), "--out", tmp_path / "w", "--quiet"
+    )
+    assert warm.communicate(timeout=600) and warm.returncode == 0
     r = _lucy("run", cfg, "--out", ref, "--quiet")
     out, err = r.communicate(timeout=600)
     assert r.returncode == 0, err

@@ -32,6 +32,7 @@ from numba import njit, prange
 from numba.cpython.unsafe.numbers import trailing_zeros
 
 from .box import Box, _wrap_value
+from .jit import FASTMATH
 
 INDEX = np.int32  # neighbour indices: half the memory traffic of int64, N < 2**31
 BIG_RADIUS = 1.0  # a particle is "big" (searched on its own) when R > this x the cell width
@@ -405,7 +406,7 @@ def _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R)
     return (dx * dx + dy * dy + dz * dz < R * R) & ((kb < R) | ((kb == R) & (b <= B)))
 
 
-@njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _big_search(
     rows,
     x0,
@@ -770,7 +771,7 @@ def _mask_word(xa0, xa1, xa2, cx, cy, cz, cr2, ra2, j0, nc, L0, L1, L2, iL0, iL1
     return word, hits
 
 
-@njit(cache=True, parallel=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _lazy_cells(
     cells,
     x0,

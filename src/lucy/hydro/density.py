@@ -21,13 +21,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..jit import FASTMATH
 from ..kernels import w_dw
 from .forces import MASS, inverse_periods, separation
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
-# fast-math without nnan/ninf: NaNs must survive to the health checks, inf bounds the bisection
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 #: the h-rho iteration keeps the pairs within support (1 + GATHER_MARGIN) h of its first pass,
 #: so that a second pass at an h up to that much larger sums them again without walking the

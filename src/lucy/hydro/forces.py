@@ -38,6 +38,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..jit import FASTMATH
 from ..kernels import w_dw
 from ..timestepping import index_parts, index_range
 
@@ -75,10 +76,6 @@ def pack_kinematics(rows, x, v, m, out):
     """The first cache line of the rows ``rows`` of ``out``: x, v, m (what the density reads)."""
     for ir in prange(rows.shape[0]):
         _pack_xvm(rows[ir], x, v, m, out)
-
-
-# fast-math without nnan/ninf: NaNs must survive to the health checks
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
 @njit(cache=True, inline="always")

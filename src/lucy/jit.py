@@ -1,0 +1,18 @@
+"""Compilation settings shared by the numba kernels.
+
+FASTMATH: the LLVM fast-math flags of the pair loops and list builds, without nnan/ninf, so
+that NaNs survive to the health checks and inf bounds the h bisection.
+
+Known limitation (numba 0.68; cf. numba issue 10617): a ``parallel=True`` function loaded from
+numba's cache is optimised differently from the same function freshly compiled, and with
+"reassoc" (which lets the pair loops' sums vectorise) the two round differently (measured:
+about 1e-15 relative in the accelerations). So a run resumed from a checkpoint continues bit
+for bit when both runs use the same compiled code (any run after the first on a machine loads
+it from the cache); only a run killed while it compiled the kernels itself, and resumed with
+the cached code, continues at round-off level instead. Dropping "contract" fixes it for the
+global-step loops at ~7% of their speed, but the block-step loop needs "reassoc" dropped too.
+"""
+
+from __future__ import annotations
+
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
