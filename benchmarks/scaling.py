@@ -1,9 +1,12 @@
 """Cost per particle-step from 16^3 to 128^3 (must stay flat within 30%: O(N) per step).
 
-    python benchmarks/scaling.py [--sizes 16 24 32 48 64 96 128] [--threads 2]
+    python benchmarks/scaling.py [--sizes 16 24 32 48 64 96 128] [--threads 2] [--rounds 3]
 
 Each size runs in a fresh process (benchmarks/throughput.py's worker): the mean full step of a
-3D jittered periodic box over --steps consecutive steps (list rebuilds included), divided by N.
+3D jittered periodic box over --steps consecutive steps (list rebuilds included), the median of
+--windows such windows, divided by N. The sweep over the sizes is repeated --rounds times and
+each size's figure is the median of its rounds: on a shared machine whose speed drifts by tens
+of percent over minutes, one sweep charges a slow spell to whichever size ran in it.
 """
 
 from __future__ import annotations
@@ -14,40 +17,61 @@ import os
 import subprocess
 import sys
 
+import numpy as np
+
+
+def measure(here: str, n: int, threads: int, steps: int, windows: int) -> dict:
+    out = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(here, "throughput.py"),
+            "--worker",
+            str(n),
+            str(threads),
+            "--steps",
+            str(steps),
+            "--windows",
+            str(windows),
+            "--step-only",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[16, 24, 32, 48, 64, 96, 128])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--steps", type=int, default=12)
+    ap.add_argument("--windows", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=3, help="sweeps over the sizes (median)")
     args = ap.parse_args()
     here = os.path.dirname(os.path.abspath(__file__))
-    rows = []
+    wall = {n: [] for n in args.sizes}
+    cpu = {n: [] for n in args.sizes}
+    count = {}
+    for k in range(args.rounds):
+        line = []
+        for n in args.sizes:
+            r = measure(here, n, args.threads, args.steps, args.windows)
+            count[n] = r["N"]
+            wall[n].append(r["step_wall"] / r["N"])
+            cpu[n].append(r["step_cpu"] / r["N"])
+            line.append(f"{n}^3 {1e6 * wall[n][-1]:.3f}")
+        print(f"round {k + 1}: " + ", ".join(line) + " us wall / particle-step", flush=True)
+    per = {}
     for n in args.sizes:
-        out = subprocess.run(
-            [
-                sys.executable,
-                os.path.join(here, "throughput.py"),
-                "--worker",
-                str(n),
-                str(args.threads),
-                "--steps",
-                str(args.steps),
-            ],
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        r = json.loads(out.stdout.strip().splitlines()[-1])
-        per = r["step_wall"] / r["N"]
-        rows.append((n, r["N"], per, r["step_cpu"] / r["N"]))
+        per[n] = float(np.median(wall[n]))
         print(
-            f"{n:4d}^3  N = {r['N']:>8d}  {1e6 * per:7.3f} us wall / particle-step  "
-            f"({1e6 * r['step_cpu'] / r['N']:.3f} us CPU)",
+            f"{n:4d}^3  N = {count[n]:>8d}  {1e6 * per[n]:7.3f} us wall / particle-step  "
+            f"({1e6 * float(np.median(cpu[n])):.3f} us CPU; median of {args.rounds} rounds, "
+            f"{1e6 * min(wall[n]):.3f}-{1e6 * max(wall[n]):.3f})",
             flush=True,
         )
-    pers = [row[2] for row in rows]
-    lo, hi = min(pers), max(pers)
+    lo, hi = min(per.values()), max(per.values())
     print(
         f"{args.threads} thread(s): max/min cost per particle-step = {hi / lo:.2f} "
         f"({'flat within 30%' if hi / lo <= 1.3 else 'NOT flat within 30%'})"

@@ -66,7 +66,7 @@ def _timed(fn, repeat: int) -> tuple[float, float]:
     return float(np.median(walls)), float(np.median(cpus))
 
 
-def worker(n: int, threads: int, steps: int, windows: int = 3) -> dict:
+def worker(n: int, threads: int, steps: int, windows: int = 3, step_only: bool = False) -> dict:
     import numba
 
     from lucy.neighbours import pairs_within_support
@@ -104,6 +104,16 @@ def worker(n: int, threads: int, steps: int, windows: int = 3) -> dict:
         meds.append(w_med)
     w_step, c_step, w_med = (float(np.median(v)) for v in (means, cmeans, meds))
     natural = (sim.n_rebuilds - rebuilds0) / max(sim.step_count - steps0, 1)
+    if step_only:  # (benchmarks/scaling.py)
+        return {
+            "n": n,
+            "N": p.n,
+            "threads": threads,
+            "step_wall": w_step,
+            "step_window_means": means,
+            "step_cpu": c_step,
+            "rebuilds_per_step": natural,
+        }
     w_nb, c_nb = _timed(step_nb, max(3, steps // 2))
     w_den, c_den = _timed(sim.compute_density, 3 * steps)
     nl = sim.nlist
@@ -154,10 +164,12 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--windows", type=int, default=3, help="windows of --steps steps (median)")
     ap.add_argument("--worker", type=int, nargs=2, help=argparse.SUPPRESS)
+    ap.add_argument("--step-only", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--no-cold", action="store_true", help="skip the cold-compile measurement")
     args = ap.parse_args()
     if args.worker:
-        print(json.dumps(worker(args.worker[0], args.worker[1], args.steps, args.windows)))
+        w = worker(args.worker[0], args.worker[1], args.steps, args.windows, args.step_only)
+        print(json.dumps(w))
         return
     import numba
 
