@@ -9,8 +9,10 @@ numba's cache is optimised differently from the same function freshly compiled, 
 about 1e-15 relative in the accelerations). So a run resumed from a checkpoint continues bit
 for bit when both runs use the same compiled code (any run after the first on a machine loads
 it from the cache); only a run killed while it compiled the kernels itself, and resumed with
-the cached code, continues at round-off level instead. Dropping "contract" fixes it for the
-global-step loops at ~7% of their speed, but the block-step loop needs "reassoc" dropped too.
+the cached code, continues at round-off level instead. Measured: dropping "contract" makes
+fresh and cached code agree bit for bit in global steps, at ~7% of the density and force loops'
+speed, but not the block-step force loop (individual steps); dropping "reassoc" instead
+makes a global step ~60% slower (the pair loops' sums no longer vectorise).
 """
 
 from __future__ import annotations

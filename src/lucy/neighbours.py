@@ -553,21 +553,22 @@ def _big_pairs(members, big_rank, big_start, big_idx, cov_start, cov_idx, counts
     # all its pairs with big ones, as R_a < R_C). counts[a] += their number (fill=False), or
     # with fill into the end of a's list (after the entries of the cells' search)
     every = members.shape[0] == 0
-    for i in prange(counts.shape[0] if every else members.shape[0]):
-        a = i if every else members[i]
+    n_iter = counts.shape[0] if every else members.shape[0]
+    for i in prange(n_iter):
+        a = np.int64(i) if every else np.int64(members[i])
         r = big_rank[a]
         b0 = big_start[r] if r >= 0 else 0
         nb = big_start[r + 1] - b0 if r >= 0 else 0
         c0 = cov_start[a]
         k = nb + cov_start[a + 1] - c0
-        if not fill:
+        if fill:
+            pos = span[a, 1] - k
+            for t in range(nb):
+                out[pos + t] = big_idx[b0 + t]
+            for t in range(k - nb):
+                out[pos + nb + t] = cov_idx[c0 + t]
+        else:
             counts[a] += k
-            continue
-        pos = span[a, 1] - k
-        for t in range(nb):
-            out[pos + t] = big_idx[b0 + t]
-        for t in range(k - nb):
-            out[pos + nb + t] = cov_idx[c0 + t]
 
 
 def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
