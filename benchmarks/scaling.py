@@ -12,33 +12,9 @@ of percent over minutes, one sweep charges a slow spell to whichever size ran in
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import subprocess
-import sys
 
 import numpy as np
-
-
-def measure(here: str, n: int, threads: int, steps: int, windows: int) -> dict:
-    out = subprocess.run(
-        [
-            sys.executable,
-            os.path.join(here, "throughput.py"),
-            "--worker",
-            str(n),
-            str(threads),
-            "--steps",
-            str(steps),
-            "--windows",
-            str(windows),
-            "--step-only",
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    return json.loads(out.stdout.strip().splitlines()[-1])
+from throughput import run_worker
 
 
 def main() -> None:
@@ -49,14 +25,13 @@ def main() -> None:
     ap.add_argument("--windows", type=int, default=3)
     ap.add_argument("--rounds", type=int, default=3, help="sweeps over the sizes (median)")
     args = ap.parse_args()
-    here = os.path.dirname(os.path.abspath(__file__))
     wall = {n: [] for n in args.sizes}
     cpu = {n: [] for n in args.sizes}
     count = {}
     for k in range(args.rounds):
         line = []
         for n in args.sizes:
-            r = measure(here, n, args.threads, args.steps, args.windows)
+            r = run_worker(n, args.threads, args.steps, args.windows, step_only=True)
             count[n] = r["N"]
             wall[n].append(r["step_wall"] / r["N"])
             cpu[n].append(r["step_cpu"] / r["N"])

@@ -104,22 +104,7 @@ def worker(n: int, threads: int, steps: int, windows: int = 3, step_only: bool =
         meds.append(w_med)
     w_step, c_step, w_med = (float(np.median(v)) for v in (means, cmeans, meds))
     natural = (sim.n_rebuilds - rebuilds0) / max(sim.step_count - steps0, 1)
-    if step_only:  # (benchmarks/scaling.py)
-        return {
-            "n": n,
-            "N": p.n,
-            "threads": threads,
-            "step_wall": w_step,
-            "step_window_means": means,
-            "step_cpu": c_step,
-            "rebuilds_per_step": natural,
-        }
-    w_nb, c_nb = _timed(step_nb, max(3, steps // 2))
-    w_den, c_den = _timed(sim.compute_density, 3 * steps)
-    nl = sim.nlist
-    pairs = pairs_within_support(p.x, p.h, nl.span, nl.idx, nl.period, sim.physics.support)
-    peak = _rss_bytes()
-    return {
+    out = {
         "n": n,
         "N": p.n,
         "threads": threads,
@@ -129,15 +114,35 @@ def worker(n: int, threads: int, steps: int, windows: int = 3, step_only: bool =
         "step_cpu": c_step,
         "step_median": w_med,
         "rebuilds_per_step": natural,
-        "stepnb_wall": w_nb,
-        "stepnb_cpu": c_nb,
-        "density_wall": w_den,
-        "density_cpu": c_den,
-        "neighbours": pairs / p.n,
-        "list_length": nl.mean_length,
-        "peak_rss_per_particle": peak / p.n,
-        "rss_above_base_per_particle": (peak - base) / p.n,
     }
+    if step_only:  # (benchmarks/scaling.py)
+        return out
+    w_nb, c_nb = _timed(step_nb, max(3, steps // 2))
+    w_den, c_den = _timed(sim.compute_density, 3 * steps)
+    nl = sim.nlist
+    pairs = pairs_within_support(p.x, p.h, nl.span, nl.idx, nl.period, sim.physics.support)
+    peak = _rss_bytes()
+    out.update(
+        stepnb_wall=w_nb,
+        stepnb_cpu=c_nb,
+        density_wall=w_den,
+        density_cpu=c_den,
+        neighbours=pairs / p.n,
+        list_length=nl.mean_length,
+        peak_rss_per_particle=peak / p.n,
+        rss_above_base_per_particle=(peak - base) / p.n,
+    )
+    return out
+
+
+def run_worker(n: int, threads: int, steps: int, windows: int, step_only: bool = False) -> dict:
+    """``worker`` in a fresh process (its peak memory and numba threads its own)."""
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", str(n), str(threads)]
+    cmd += ["--steps", str(steps), "--windows", str(windows)]
+    if step_only:
+        cmd.append("--step-only")
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def cold_compile_seconds() -> float:
@@ -187,23 +192,7 @@ def main() -> None:
     rows = []
     for threads in args.threads:
         for n in args.sizes:
-            out = subprocess.run(
-                [
-                    sys.executable,
-                    __file__,
-                    "--worker",
-                    str(n),
-                    str(threads),
-                    "--steps",
-                    str(args.steps),
-                    "--windows",
-                    str(args.windows),
-                ],
-                capture_output=True,
-                text=True,
-                check=True,
-            )
-            r = json.loads(out.stdout.strip().splitlines()[-1])
+            r = run_worker(n, threads, args.steps, args.windows)
             rows.append(r)
             N = r["N"]
             print(
