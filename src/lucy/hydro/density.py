@@ -84,16 +84,33 @@ def _gather(a, r2max, q, span, idx, lo, period, bx, by, bz, bb):
 
 
 @njit(cache=True, inline="always")
-def _sums(a, ha, nc, q, sgn, kid, dim, full, bx, by, bz, bb):
-    # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
-    #  sum sgn_b m w) over the nc pairs kept by ``_gather`` (any of them outside the support
-    #  adds exact zeros: the kernels are truncated powers); the curl and sign sums only when
-    #  ``full``. The particle itself contributes its w(0) and no velocity terms (dx = 0,
-    #  dw(0) = 0).
-    hinv = 1.0 / ha
+def _stage(a, nc, q, sgn, full, bb, du0, du1, du2, mb, smb):
+    # v_a - v_b, m_b (and sgn_b m_b when ``full``) of the nc kept pairs, copied to contiguous
+    # scratch: with every operand contiguous the loop of ``_sums`` vectorises (sqrt, divide and
+    # kernel 4 pairs at a time with AVX2), which an indexed load q[b, .] in it prevents
+    # (density pass at 64^3, 2 threads, Zen 3: 1.43x faster). Staged again before each pass
+    # of the h iteration, not once per gather: as fast (measured) and the copy is then hot
     va0 = q[a, 3]
     va1 = q[a, 4]
     va2 = q[a, 5]
+    for t in range(nc):
+        b = bb[t]
+        du0[t] = va0 - q[b, 3]
+        du1[t] = va1 - q[b, 4]
+        du2[t] = va2 - q[b, 5]
+        mb[t] = q[b, MASS]
+        if full:
+            smb[t] = sgn[b] * q[b, MASS]
+
+
+@njit(cache=True, inline="always")
+def _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb):
+    # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
+    #  sum sgn_b m w) over the nc pairs kept by ``_gather`` and staged by ``_stage`` (any of
+    #  them outside the support adds exact zeros: the kernels are truncated powers); the curl
+    #  and sign sums only when ``full``. The particle itself contributes its w(0) and no
+    #  velocity terms (dx = 0, dw(0) = 0).
+    hinv = 1.0 / ha
     rs = 0.0
     drs = 0.0
     s_div = 0.0
@@ -102,7 +119,6 @@ def _sums(a, ha, nc, q, sgn, kid, dim, full, bx, by, bz, bb):
     c2 = 0.0
     rsg = 0.0
     for t in range(nc):
-        b = bb[t]
         dx = bx[t]
         dy = by[t]
         dz = bz[t]
@@ -110,16 +126,16 @@ def _sums(a, ha, nc, q, sgn, kid, dim, full, bx, by, bz, bb):
         rinv = 1.0 / max(r, 1e-300)
         qq = r * hinv
         w, dw = w_dw(kid, qq, dim)
-        mb = q[b, MASS]
-        rs += mb * w
-        drs -= mb * (dim * w + qq * dw)
-        fr = mb * dw * rinv
-        u0 = va0 - q[b, 3]
-        u1 = va1 - q[b, 4]
-        u2 = va2 - q[b, 5]
+        m = mb[t]
+        rs += m * w
+        drs -= m * (dim * w + qq * dw)
+        fr = m * dw * rinv
+        u0 = du0[t]
+        u1 = du1[t]
+        u2 = du2[t]
         s_div += fr * (u0 * dx + u1 * dy + u2 * dz)
         if full:
-            rsg += sgn[b] * mb * w
+            rsg += smb[t] * w
             c0 += fr * (u1 * dz - u2 * dy)
             c1 += fr * (u2 * dx - u0 * dz)
             c2 += fr * (u0 * dy - u1 * dx)
@@ -167,8 +183,13 @@ def _density_compiled(kid: int):
             by = np.empty(maxlen)
             bz = np.empty(maxlen)
             bb = np.empty(maxlen, dtype=np.int64)
+            du0 = np.empty(maxlen)
+            du1 = np.empty(maxlen)
+            du2 = np.empty(maxlen)
+            mb = np.empty(maxlen)
+            smb = np.empty(maxlen if full else 0)
             for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
-                # density, h, Omega and the velocity derivatives of a (bx, by, bz, bb: scratch)
+                # density, h, Omega and the velocity derivatives of a (bx .. smb: scratch)
                 a = active[ia]
                 ha = h[a]
                 flag[a] = OK
@@ -187,7 +208,8 @@ def _density_compiled(kid: int):
                         nc = _gather(
                             a, (support * hkept) ** 2, q, span, idx, lo, period, bx, by, bz, bb
                         )
-                    sums = _sums(a, ha, nc, q, sgn, kid, dim, full, bx, by, bz, bb)
+                    _stage(a, nc, q, sgn, full, bb, du0, du1, du2, mb, smb)
+                    sums = _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb)
                     if mode != MODE_GRADH:
                         break
                     hd = sigma / ha**dim
