@@ -914,10 +914,8 @@ def _lazy_cells(
                 m += 1 if want[a] and not (separate and big_rank[a] >= 0) else 0
             counts[ic] = m
             continue
-        fill = mode == FILL
-        rr = np.empty(nc if fill else 0)
-        buf = np.empty(nc + 1 if fill else 0, dtype=np.int64)
         words = (nc + 31) >> 5
+        wb = np.empty(words if mode == FILL else 0, dtype=np.uint32)
         wrap = L0 != 0.0 or L1 != 0.0 or L2 != 0.0
         slot = 0
         for a in range(s, e):
@@ -957,10 +955,15 @@ def _lazy_cells(
                         )
                         fk += 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
                 counts[a] = int(fk)
-            elif mode == COUNT_MASK:
-                # a word's bits as the exact float sum of 2^t over its hits (a loop that
-                # vectorises, as the count's)
+            else:
+                # COUNT_MASK: the hits as bits of 32-bit words, a word's bits the exact float
+                # sum of 2^t over its hits (a loop that vectorises, as the count's), stored;
+                # FILL: the words to scratch, then the hits written out from their bits, in
+                # candidate order (64^3 box, 2 threads: 0.14 s a fill, against 0.19 s with
+                # each word's hits written as it is made, 0.30 s with every candidate's r^2 to
+                # scratch and a branch-free compaction of them all)
                 fk = 0.0
+                pos = span[a, 0]
                 for w in range(words):
                     j0 = 32 * w
                     # (the wrap a constant in each call: two copies of the loop)
@@ -1005,25 +1008,19 @@ def _lazy_cells(
                             False,
                         )
                     fk += hits
-                    mask[base + w] = np.uint32(word)
-                counts[a] = int(fk)
-            else:
-                if wrap:
-                    for j in range(nc):
-                        rr[j] = _cand_r2(
-                            xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, True
-                        )
-                else:
-                    for j in range(nc):
-                        rr[j] = _cand_r2(
-                            xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, False
-                        )
-                for j in range(nc):
-                    buf[k] = cid[j]
-                    k += 1 if rr[j] < max(ra2, cr2[j]) else 0
-                pos = span[a, 0]
-                for t in range(k):
-                    out[pos + t] = buf[t]
+                    if mode == COUNT_MASK:
+                        mask[base + w] = np.uint32(word)
+                    else:
+                        wb[w] = np.uint32(word)
+                if mode == COUNT_MASK:
+                    counts[a] = int(fk)
+                    continue
+                for w in range(words):
+                    bits = np.uint64(wb[w])
+                    while bits:
+                        out[pos + k] = cid[32 * w + trailing_zeros(bits)]
+                        k += 1
+                        bits &= bits - np.uint64(1)
 
 
 @njit(cache=True)

@@ -23,7 +23,7 @@ from numba import njit, prange
 
 from ..jit import FASTMATH
 from ..kernels import w_dw
-from .forces import MASS, inverse_periods, separation
+from .forces import inverse_periods, separation
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
@@ -39,22 +39,22 @@ OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def _gather_loop(a, r2max, q, span, idx, p0, p1, p2, i0, i1, i2, wrap, bx, by, bz, bb):
+def _gather_loop(a, r2max, x, span, idx, p0, p1, p2, i0, i1, i2, wrap, bx, by, bz, bb):
     # the loop of ``_gather``, inlined with ``wrap`` a constant
-    xa0 = q[a, 0]
-    xa1 = q[a, 1]
-    xa2 = q[a, 2]
+    xa0 = x[a, 0]
+    xa1 = x[a, 1]
+    xa2 = x[a, 2]
     k0 = span[a, 0]
     nk = span[a, 1] - k0
     nc = 0
     for t in range(nk):
         b = idx[k0 + t]
         if wrap:
-            dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
+            dx, dy, dz = separation(xa0, xa1, xa2, x, b, p0, p1, p2, i0, i1, i2)
         else:
-            dx = xa0 - q[b, 0]
-            dy = xa1 - q[b, 1]
-            dz = xa2 - q[b, 2]
+            dx = xa0 - x[b, 0]
+            dy = xa1 - x[b, 1]
+            dz = xa2 - x[b, 2]
         bx[nc] = dx
         by[nc] = dy
         bz[nc] = dz
@@ -64,7 +64,7 @@ def _gather_loop(a, r2max, q, span, idx, p0, p1, p2, i0, i1, i2, wrap, bx, by, b
 
 
 @njit(cache=True, inline="always")
-def _gather(a, r2max, q, span, idx, lo, period, bx, by, bz, bb):
+def _gather(a, r2max, x, span, idx, lo, period, bx, by, bz, bb):
     # the separations of a's whole list (periodic minimum image dx - L rint(dx/L)), kept
     # (branch-free compaction into bx, by, bz, bb) when r^2 < r2max; returns how many.
     # Positions lie in [lo, lo + L) (wrapped at every drift): when a is at least
@@ -76,31 +76,31 @@ def _gather(a, r2max, q, span, idx, lo, period, bx, by, bz, bb):
     wrap = False
     for k in range(3):
         if period[k] > 0.0:
-            y = q[a, k] - lo[k]
+            y = x[a, k] - lo[k]
             wrap |= y < r or period[k] - y < r
     if wrap:
-        return _gather_loop(a, r2max, q, span, idx, p0, p1, p2, i0, i1, i2, True, bx, by, bz, bb)
-    return _gather_loop(a, r2max, q, span, idx, p0, p1, p2, i0, i1, i2, False, bx, by, bz, bb)
+        return _gather_loop(a, r2max, x, span, idx, p0, p1, p2, i0, i1, i2, True, bx, by, bz, bb)
+    return _gather_loop(a, r2max, x, span, idx, p0, p1, p2, i0, i1, i2, False, bx, by, bz, bb)
 
 
 @njit(cache=True, inline="always")
-def _stage(a, nc, q, sgn, full, bb, du0, du1, du2, mb, smb):
+def _stage(a, nc, v, m, sgn, full, bb, du0, du1, du2, mb, smb):
     # v_a - v_b, m_b (and sgn_b m_b when ``full``) of the nc kept pairs, copied to contiguous
     # scratch: with every operand contiguous the loop of ``_sums`` vectorises (sqrt, divide and
-    # kernel 4 pairs at a time with AVX2), which an indexed load q[b, .] in it prevents
+    # kernel 4 pairs at a time with AVX2), which an indexed load v[b, .] in it prevents
     # (density pass at 64^3, 2 threads, Zen 3: 1.43x faster). Staged again before each pass
     # of the h iteration, not once per gather: as fast (measured) and the copy is then hot
-    va0 = q[a, 3]
-    va1 = q[a, 4]
-    va2 = q[a, 5]
+    va0 = v[a, 0]
+    va1 = v[a, 1]
+    va2 = v[a, 2]
     for t in range(nc):
         b = bb[t]
-        du0[t] = va0 - q[b, 3]
-        du1[t] = va1 - q[b, 4]
-        du2[t] = va2 - q[b, 5]
-        mb[t] = q[b, MASS]
+        du0[t] = va0 - v[b, 0]
+        du1[t] = va1 - v[b, 1]
+        du2[t] = va2 - v[b, 2]
+        mb[t] = m[b]
         if full:
-            smb[t] = sgn[b] * q[b, MASS]
+            smb[t] = sgn[b] * m[b]
 
 
 @njit(cache=True, inline="always")
@@ -126,10 +126,10 @@ def _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb):
         rinv = 1.0 / max(r, 1e-300)
         qq = r * hinv
         w, dw = w_dw(kid, qq, dim)
-        m = mb[t]
-        rs += m * w
-        drs -= m * (dim * w + qq * dw)
-        fr = m * dw * rinv
+        mbt = mb[t]
+        rs += mbt * w
+        drs -= mbt * (dim * w + qq * dw)
+        fr = mbt * dw * rinv
         u0 = du0[t]
         u1 = du1[t]
         u2 = du2[t]
@@ -151,7 +151,9 @@ def _density_compiled(kid: int):
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def density_kernel(
         active,
-        q,
+        x,
+        v,
+        m,
         sgn,
         h,
         rho,
@@ -193,7 +195,7 @@ def _density_compiled(kid: int):
                 a = active[ia]
                 ha = h[a]
                 flag[a] = OK
-                ma = q[a, MASS]
+                ma = m[a]
                 hlo = 0.0
                 hhi = np.inf
                 converged = mode != MODE_GRADH
@@ -206,9 +208,9 @@ def _density_compiled(kid: int):
                     if ha > hkept:
                         hkept = ha * (1.0 + GATHER_MARGIN) if mode == MODE_GRADH else ha
                         nc = _gather(
-                            a, (support * hkept) ** 2, q, span, idx, lo, period, bx, by, bz, bb
+                            a, (support * hkept) ** 2, x, span, idx, lo, period, bx, by, bz, bb
                         )
-                    _stage(a, nc, q, sgn, full, bb, du0, du1, du2, mb, smb)
+                    _stage(a, nc, v, m, sgn, full, bb, du0, du1, du2, mb, smb)
                     sums = _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb)
                     if mode != MODE_GRADH:
                         break
@@ -267,7 +269,9 @@ def _density_compiled(kid: int):
 
 def density(
     active,
-    q,
+    x,
+    v,
+    m,
     sgn,
     h,
     rho,
@@ -295,8 +299,8 @@ def density(
 ) -> None:
     """Density, Omega, div v, curl v and drho/dt of the particles in ``active``.
 
-    ``q`` holds the particles' x, v, m in the columns of ``lucy.hydro.forces.pack_kinematics``
-    (every row the lists of the active particles reach); ``maxlen`` >= the longest list.
+    ``x``, ``v`` (N, 3) and ``m`` (N,): positions, velocities and masses (at least every row
+    the lists of the active particles reach, read as they are); ``maxlen`` >= the longest list.
     With ``full`` False, curl v and ``ratio`` are not computed (set to 0 and 1).
 
     mode: MODE_GRADH iterates h_a (updated in place) until |rho_sum(h_a) - m_a (hfact/h_a)^d| <
@@ -313,7 +317,9 @@ def density(
     """
     _density_compiled(int(kid))(
         active,
-        q,
+        x,
+        v,
+        m,
         sgn,
         h,
         rho,

@@ -47,7 +47,7 @@ VISC_MG83, VISC_M97 = 0, 1
 
 
 # columns of the packed per-particle array read by the pair loops (two cache lines a particle,
-# 64-byte aligned): the first line holds what the density pass reads (x, v, m)
+# 64-byte aligned): the first line holds x, v, m, h
 X0, V0, MASS, H, HINV, RHO, IOR2, PRES = 0, 3, 6, 7, 8, 9, 10, 11
 CS, ALPHA, BAL, UINT = 12, 13, 14, 15
 NPACK = 16
@@ -69,13 +69,6 @@ def _pack_xvm(a, x, v, m, out):
     out[a, 4] = v[a, 1]
     out[a, 5] = v[a, 2]
     out[a, MASS] = m[a]
-
-
-@njit(cache=True, parallel=True)
-def pack_kinematics(rows, x, v, m, out):
-    """The first cache line of the rows ``rows`` of ``out``: x, v, m (what the density reads)."""
-    for ir in prange(rows.shape[0]):
-        _pack_xvm(rows[ir], x, v, m, out)
 
 
 @njit(cache=True, inline="always")
