@@ -107,8 +107,8 @@ def test_validity_check():
 
 def test_near_pairs_of_the_active_particles(rng):
     """The block-step short lists (``forces.near_pairs``): every neighbour within either kernel
-    once, those within the particle's own kernel first, the inactive ones listed in the same
-    order, and the Courant signal maxima over them, against a brute-force evaluation."""
+    once, in list order, the inactive ones listed in the same order, and the Courant signal
+    maxima over them, against a brute-force evaluation."""
     from lucy.hydro import forces as frc
 
     n, support, beta = 600, 2.0, 2.0
@@ -129,11 +129,11 @@ def test_near_pairs_of_the_active_particles(rng):
     ub = np.zeros(len(active) + 1, dtype=np.int64)
     np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
     near, cross = (np.empty(ub[-1], dtype=np.int64) for _ in range(2))
-    nn, nown, cnt = (np.empty(len(active), dtype=np.int64) for _ in range(3))
+    nn, cnt = (np.empty(len(active), dtype=np.int64) for _ in range(2))
     maxmu, vsmax = np.zeros(n), np.zeros(n)
     frc.near_pairs(
         active, is_active, q, nl.span, nl.idx, grid.period, nl.max_length, support, beta,
-        ub, near, nn, nown, cross, cnt, maxmu, vsmax,
+        ub, near, nn, cross, cnt, maxmu, vsmax,
     )  # fmt: skip
     for i, a in enumerate(active):
         dx = box.minimum_image(x[a] - x)
@@ -141,8 +141,8 @@ def test_near_pairs_of_the_active_particles(rng):
         within = (r < support * np.maximum(h[a], h)) & (np.arange(n) != a)
         got = near[ub[i] : ub[i] + nn[i]]
         assert sorted(got) == list(np.flatnonzero(within)), a
-        own = r[got] < support * h[a]
-        assert own[: nown[i]].all() and not own[nown[i] :].any(), a
+        lst = list(nl.neighbours_of(a))
+        assert [lst.index(b) for b in got] == sorted(lst.index(b) for b in got), a
         assert list(cross[ub[i] : ub[i] + cnt[i]]) == [b for b in got if not is_active[b]]
         vdx = ((v[a] - v[got]) * dx[got]).sum(1)
         hbar = 0.5 * (h[a] + h[got])

@@ -657,7 +657,6 @@ class Simulation:
         near = self._buffer("near", int(ub[-1]), nb.INDEX)
         cross = self._buffer("cross", int(ub[-1]), nb.INDEX)
         nn = np.empty(len(active), dtype=np.int64)
-        nown = np.empty(len(active), dtype=np.int64)
         cnt = np.empty(len(active), dtype=np.int64)
         frc.near_pairs(
             active,
@@ -672,7 +671,6 @@ class Simulation:
             ub,
             near,
             nn,
-            nown,
             cross,
             cnt,
             p.maxmu,
@@ -693,7 +691,7 @@ class Simulation:
             lim,
             ub,
             near,
-            nown,
+            nn,
             A["new_len"],
             ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick),
         )

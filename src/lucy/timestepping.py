@@ -70,22 +70,22 @@ def assign_steps(
     limit_factor,
     ub,
     near,
-    nown,
+    nn,
     new_len,
     dt_floor,
 ):
     """New step length (ticks) of every active particle: its criterion, limited to
-    ``limit_factor`` times the step of each neighbour within its kernel (their candidates for
-    active ones, their current steps otherwise), as an aligned power of two. The neighbours
-    within the kernel of a = active[i] are near[ub[i]:ub[i] + nown[i]]
-    (``lucy.hydro.forces.near_pairs``). ``dt_floor``: a lower bound of every particle's step or
-    candidate (``shortest_step``)."""
+    ``limit_factor`` times the step of each neighbour within either kernel (their candidates
+    for active ones, their current steps otherwise: a symmetric relation, that of the pairs
+    and of ``wake_up``), as an aligned power of two. The neighbours of a = active[i] are
+    near[ub[i]:ub[i] + nn[i]] (``lucy.hydro.forces.near_pairs``). ``dt_floor``: a lower bound
+    of every particle's step or candidate (``shortest_step``)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
         lim = dt_cand[a]
         # no neighbour's step is below dt_floor: within limit_factor of it, nothing limits a
         if limit_factor > 0 and lim > limit_factor * dt_floor:
-            for k in range(ub[ia], ub[ia] + nown[ia]):
+            for k in range(ub[ia], ub[ia] + nn[ia]):
                 b = near[k]
                 dtb = dt_cand[b] if is_active[b] else (t1[b] - t0[b]) * tick
                 lim = min(lim, limit_factor * dtb)

@@ -175,34 +175,36 @@ def near_pairs(
     ub,
     near,
     nn,
-    nown,
     cross,
     cnt,
     maxmu,
     vsmax,
 ):
     """For every active a (= active[i]): its neighbours within either kernel to
-    near[ub[i]:ub[i] + nn[i]] (``ub``: offsets of the active lists' lengths, an upper bound),
-    the nown[i] within a's own kernel first (in list order, the others after them in reverse),
-    the inactive ones of them, in that order, to cross[ub[i]:ub[i] + cnt[i]], and the signal
-    maxima maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab, 0)) over
-    them (the inputs of ``lucy.timestepping.signal_speed``; the values ``forces`` returns, to
-    round-off). ``maxlen`` >= the longest list. The block-step loops then walk these lists."""
+    near[ub[i]:ub[i] + nn[i]] (in list order; ``ub``: offsets of the active lists' lengths, an
+    upper bound), the inactive ones of them, in that order, to cross[ub[i]:ub[i] + cnt[i]], and
+    the signal maxima maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab,
+    0)) over them (the inputs of ``lucy.timestepping.signal_speed``; the values ``forces``
+    returns, to round-off). ``maxlen`` >= the longest list. The block-step loops then walk
+    these lists."""
     nact = active.shape[0]
     chunk = 64
     for ic in prange((nact + chunk - 1) // chunk):
         bx = np.empty(maxlen)
         by = np.empty(maxlen)
         bz = np.empty(maxlen)
-        bb = np.empty(maxlen, dtype=np.int64)
         smu = np.empty(maxlen)
         svs = np.empty(maxlen)
+        act = np.empty(maxlen, dtype=np.uint8)
         for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
             a = active[ia]
             ha = q[a, H]
             ra2 = (support * ha) ** 2
-            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
             base = ub[ia]
+            # compacted straight into a's part of near (a 64^3 box, 30% active: 8% faster than
+            # scratch and a copy)
+            bb = near[base:]
+            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
             # the signal terms (a loop that vectorises), their maxima after it
             for t in range(nc):
                 b = bb[t]
@@ -213,28 +215,19 @@ def near_pairs(
                 smu[t], svs[t] = _signal(
                     q[b, H], q[b, CS], dx * dx + dy * dy + dz * dz, ha, vdx, beta
                 )
+            for t in range(nc):
+                act[t] = is_active[bb[t]]
             mm = 0.0
             vm = 0.0
             for t in range(nc):
                 mm = max(mm, smu[t])
                 vm = max(vm, svs[t])
-            # own kernel first, in list order, the others after them in reverse (branch-free)
-            own = 0
-            for t in range(nc):
-                dx = bx[t]
-                dy = by[t]
-                dz = bz[t]
-                inside = 1 if dx * dx + dy * dy + dz * dz < ra2 else 0
-                near[base + (own if inside else nc - 1 - (t - own))] = bb[t]
-                own += inside
             # the inactive ones, in the order of near (that of forces_block's records)
             m = 0
             for t in range(nc):
-                b = near[base + t]
-                cross[base + m] = b
-                m += 1 if is_active[b] == 0 else 0
+                cross[base + m] = bb[t]
+                m += 1 if act[t] == 0 else 0
             nn[ia] = nc
-            nown[ia] = own
             cnt[ia] = m
             maxmu[a] = mm
             vsmax[a] = vm
