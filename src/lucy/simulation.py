@@ -806,9 +806,9 @@ class Simulation:
         if 128 * len(act) > n:
             # many active: a parallel marking pass, then one scan of the flags (64^3 Sedov
             # events of ~3 700 active: 1.4 ms against 2.6 ms collected one by one)
-            ts.mark_touched(act, self.aux["is_active"], nl.span, nl.idx, flag)
-            touched = np.flatnonzero(flag).astype(np.int64)
-            flag[touched] = 0
+            ts.mark_touched(act, nl.span, nl.idx, flag)
+            touched = np.flatnonzero(flag > self.aux["is_active"].view(np.int8)).astype(np.int64)
+            flag.fill(0)
             return touched
         # few: collect them from the lists (no pass over every particle)
         out = self._buffer("touched", n)
