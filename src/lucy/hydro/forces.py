@@ -792,23 +792,24 @@ def scatter_impulses(
             du_imp[d] = 0.0
             du_open[d] = 0.0
         for i in range(cnt.shape[0]):
-            j0 = rec_off[i]
-            base = ub[i]
             c = active[i]
             t0c = t0[c]
             t1c = t1[c]
-            for m in range(cnt[i]):
-                d = cross[base + m]
+            # views indexed by the loop counter, entries unsigned (no index wraparound: see
+            # ``lucy.timestepping.mark_touched``)
+            cr = cross[ub[i] : ub[i] + cnt[i]]
+            rc = rec[rec_off[i] : rec_off[i] + cnt[i]]
+            for m in range(cr.shape[0]):
+                d = np.uint32(cr[m])
                 if d < lo or d >= hi:
                     continue
-                j = j0 + m
                 kap, half_p = pair_weights(t0c, t1c, t0[d], t1[d], t_now, tick)
-                dv[d, 0] += kap * rec[j, 0]
-                dv[d, 1] += kap * rec[j, 1]
-                dv[d, 2] += kap * rec[j, 2]
-                dv_open[d, 0] += half_p * rec[j, 0]
-                dv_open[d, 1] += half_p * rec[j, 1]
-                dv_open[d, 2] += half_p * rec[j, 2]
+                dv[d, 0] += kap * rc[m, 0]
+                dv[d, 1] += kap * rc[m, 1]
+                dv[d, 2] += kap * rc[m, 2]
+                dv_open[d, 0] += half_p * rc[m, 0]
+                dv_open[d, 1] += half_p * rc[m, 1]
+                dv_open[d, 2] += half_p * rc[m, 2]
                 if evolve_u:
-                    du_imp[d] += kap * rec[j, 3]
-                    du_open[d] += half_p * rec[j, 3]
+                    du_imp[d] += kap * rc[m, 3]
+                    du_open[d] += half_p * rc[m, 3]
