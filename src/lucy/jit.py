@@ -13,6 +13,16 @@ the cached code, continues at round-off level instead. Measured: dropping "contr
 fresh and cached code agree bit for bit in global steps, at ~7% of the density and force loops'
 speed, but not the block-step force loop (individual steps); dropping "reassoc" instead
 makes a global step ~60% slower (the pair loops' sums no longer vectorise).
+
+Index wraparound: numba wraps every load through a signed index that LLVM cannot prove
+non-negative (``idx[k]`` with k from ``range(span[a, 0], span[a, 1])``, ``x[b]`` with b read
+from an int32 list: a test and an add each). A scalar loop that walks a list therefore takes it
+as a view indexed by ``range(len)`` and reads its entries as ``np.uint32`` (lists hold int32, N <
+2**31; mix them with int64 only, never uint64, which numba would promote to float64): a bare
+list-walking sum 7x faster, ``mark_touched`` 4-6x. Not in a loop that vectorises with gathers
+(``forces_block``'s pair loop): there 32-bit signed indices are what the gather takes, unsigned
+ones cost 64-bit index gathers (measured 25% slower); nor where it gained nothing (the density
+gather, whose compaction does not vectorise).
 """
 
 from __future__ import annotations

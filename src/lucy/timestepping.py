@@ -135,7 +135,7 @@ def collect_touched(active, is_active, span, idx, flag, out):
         a = active[ia]
         lst = idx[span[a, 0] : span[a, 1]]
         for k in range(lst.shape[0]):
-            b = np.uint32(lst[k])  # (unsigned: see ``mark_touched``)
+            b = np.uint32(lst[k])  # (unsigned: see ``lucy.jit``)
             if not is_active[b] and flag[b] == 0:
                 flag[b] = 1
                 out[m] = b
@@ -188,7 +188,7 @@ def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_facto
             s_c = new_len[active[i]] * limit_factor
             cr = cross[ub[i] : ub[i] + cnt[i]]
             for t in range(cr.shape[0]):
-                d = np.uint32(cr[t])  # (unsigned: see ``mark_touched``)
+                d = np.uint32(cr[t])  # (unsigned: see ``lucy.jit``)
                 if d >= lo and d < hi and s_c < smin[d]:
                     smin[d] = s_c
         for t in range(first, end):
@@ -210,10 +210,8 @@ def mark_touched(active, span, idx, flag):
     """flag[b] = 1 for every neighbour b of an active particle, active ones too (benign
     same-value writes from several threads; the caller drops the active ones: without a test
     of each b the loop has no branch to mispredict at the edge of the active region, 1.4-2x
-    faster on the shell of a blast). The list is walked as a view indexed by the loop counter
-    and its entries read unsigned: numba wraps every signed index that may be negative
-    (idx[k], flag[b]: a test and an add a load), an unsigned one or a range counter not (4-6x
-    faster on a 64^3 box, 8 000 to 262 144 active)."""
+    faster on the shell of a blast). The list is walked as a view, its entries unsigned (no
+    index wraparound, see ``lucy.jit``: 4-6x faster on a 64^3 box, 8 000 to 262 144 active)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
         lst = idx[span[a, 0] : span[a, 1]]

@@ -796,7 +796,7 @@ def scatter_impulses(
             t0c = t0[c]
             t1c = t1[c]
             # views indexed by the loop counter, entries unsigned (no index wraparound: see
-            # ``lucy.timestepping.mark_touched``)
+            # ``lucy.jit``)
             cr = cross[ub[i] : ub[i] + cnt[i]]
             rc = rec[rec_off[i] : rec_off[i] + cnt[i]]
             for m in range(cr.shape[0]):
