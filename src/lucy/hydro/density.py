@@ -143,11 +143,12 @@ def _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb):
 
 
 @functools.cache
-def _density_compiled(kid: int):
-    # ``density`` compiled with the kernel id a (closure) constant, so that w_dw inlines
-    # branch-free and the pair loop vectorises (a run-time id in the loop blocks that); compiled
-    # (or loaded from numba's cache, which keys each copy by the id) on first use of each
-    # kernel, as in ``lucy.hydro.forces._forces_compiled``
+def _density_compiled(kid: int, mode: int, full: bool):
+    # ``density`` compiled with the kernel id, the mode and ``full`` (closure) constants, so
+    # that w_dw inlines branch-free and the pair loop vectorises (a run-time id in the loop
+    # blocks that; a run-time ``full`` costs 15% at 64^3 on 1 thread, Zen 4); compiled (or
+    # loaded from numba's cache, which keys each copy by the constants) on first use of each
+    # combination, as in ``lucy.hydro.forces._forces_compiled``
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def density_kernel(
         active,
@@ -174,8 +175,6 @@ def _density_compiled(kid: int):
         hfact,
         tol,
         maxiter,
-        mode,
-        full,
         maxlen,
     ):
         nact = active.shape[0]
@@ -315,7 +314,7 @@ def density(
     hmax[a] is the largest h the neighbour list of a can serve. flag[a] is set to NEED_LIST when
     h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
     """
-    _density_compiled(int(kid))(
+    _density_compiled(int(kid), int(mode), bool(full))(
         active,
         x,
         v,
@@ -340,7 +339,5 @@ def density(
         hfact,
         tol,
         maxiter,
-        mode,
-        full,
         maxlen,
     )
