@@ -211,7 +211,7 @@ def mark_touched(active, span, idx, flag):
     same-value writes from several threads; the caller drops the active ones: without a test
     of each b the loop has no branch to mispredict at the edge of the active region, 1.4-2x
     faster on the shell of a blast). The list is walked as a view, its entries unsigned (no
-    index wraparound, see ``lucy.jit``: 4-6x faster on a 64^3 box, 8 000 to 262 144 active)."""
+    index wraparound: see ``lucy.jit``)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
         lst = idx[span[a, 0] : span[a, 1]]
