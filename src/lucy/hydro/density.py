@@ -40,15 +40,17 @@ OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 @njit(cache=True, inline="always")
 def _gather_loop(a, r2max, x, span, idx, p0, p1, p2, i0, i1, i2, wrap, bx, by, bz, bb):
-    # the loop of ``_gather``, inlined with ``wrap`` a constant
+    # the loop of ``_gather``, inlined with ``wrap`` a constant; the list a view, its entries
+    # (and so bb's) unsigned: no index wraparound in this loop or ``_stage`` (see lucy.jit)
     xa0 = x[a, 0]
     xa1 = x[a, 1]
     xa2 = x[a, 2]
     k0 = span[a, 0]
     nk = span[a, 1] - k0
     nc = 0
+    li = idx[k0 : k0 + nk]
     for t in range(nk):
-        b = idx[k0 + t]
+        b = li[t]
         if wrap:
             dx, dy, dz = separation(xa0, xa1, xa2, x, b, p0, p1, p2, i0, i1, i2)
         else:
@@ -183,7 +185,7 @@ def _density_compiled(kid: int, mode: int, full: bool):
             bx = np.empty(maxlen)
             by = np.empty(maxlen)
             bz = np.empty(maxlen)
-            bb = np.empty(maxlen, dtype=np.int64)
+            bb = np.empty(maxlen, dtype=np.uint32)
             du0 = np.empty(maxlen)
             du1 = np.empty(maxlen)
             du2 = np.empty(maxlen)
@@ -329,7 +331,7 @@ def density(
         ratio,
         flag,
         span,
-        idx,
+        idx.view(np.uint32),
         lo,
         period,
         hmax,
