@@ -131,9 +131,13 @@ def permuted(arr: np.ndarray, order: np.ndarray) -> np.ndarray:
     """arr[order] (rows), contiguous; a parallel gather for the arrays of many particles."""
     if arr.ndim == 0 or len(arr) < 4096 or not arr.flags.c_contiguous:
         return np.ascontiguousarray(arr[order])
+    if arr.ndim == 1:
+        out = np.empty_like(arr)
+        _gather_1(arr, order, out)
+        return out
     flat = arr.reshape(len(arr), -1)
     out = np.empty_like(flat)
-    _gather_rows(flat, order, out)
+    (_gather_3 if flat.shape[1] == 3 else _gather_rows)(flat, order, out)
     return out.reshape(arr.shape)
 
 
@@ -199,6 +203,24 @@ def _rows_stats_parallel(flats, rows):
 @njit(cache=True)
 def _rows_stats_serial(flats, rows):
     return _rows_stats(flats, rows)
+
+
+# the re-sort's gathers, with the row width a constant where it is 1 or 3 (every array but a
+# few): a loop over a run-time width runs 2-3x slower (263 340 rows, near-identity order, 2
+# threads: 0.44 ms against 0.14-0.17 ms for one column, 0.54 against 0.26 ms for three)
+@njit(cache=True, parallel=True)
+def _gather_1(src, order, out):
+    for i in prange(order.shape[0]):
+        out[i] = src[np.uint64(order[i])]  # (entries >= 0: no index wraparound, see lucy.jit)
+
+
+@njit(cache=True, parallel=True)
+def _gather_3(src, order, out):
+    for i in prange(order.shape[0]):
+        j = np.uint64(order[i])
+        out[i, 0] = src[j, 0]
+        out[i, 1] = src[j, 1]
+        out[i, 2] = src[j, 2]
 
 
 @njit(cache=True, parallel=True)
