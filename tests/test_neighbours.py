@@ -121,9 +121,6 @@ def test_near_pairs_of_the_active_particles(rng):
     order = nb.spatial_order(x, grid)
     x, h, v, cs = x[order], h[order], v[order], cs[order]
     nl = nb.build_lists(x, support * h * 1.3, grid)
-    ones = np.ones(n)
-    q = frc.empty_pack(n)
-    frc.pack(np.arange(n), x, v, ones, ones, h, ones, ones, cs, ones, ones, ones, True, q)
     is_active = rng.random(n) < 0.3
     active = np.flatnonzero(is_active).astype(np.int64)
     ub = np.zeros(len(active) + 1, dtype=np.int64)
@@ -132,8 +129,8 @@ def test_near_pairs_of_the_active_particles(rng):
     nn, cnt = (np.empty(len(active), dtype=np.int64) for _ in range(2))
     maxmu, vsmax = np.zeros(n), np.zeros(n)
     frc.near_pairs(
-        active, is_active, q, nl.span, nl.idx, grid.period, nl.max_length, support, beta,
-        ub, near, nn, cross, cnt, maxmu, vsmax,
+        active, is_active, x, v, h, cs, nl.span, nl.idx.view(np.uint32), box.lo, grid.period,
+        nl.max_radius, nl.max_length, support, beta, ub, near, nn, cross, cnt, maxmu, vsmax,
     )  # fmt: skip
     for i, a in enumerate(active):
         dx = box.minimum_image(x[a] - x)

@@ -23,7 +23,8 @@ list-walking sum 7x faster, ``mark_touched`` 4-6x, the density pass 13% (its com
 the entries unsigned for the staging loop after it). Not in a loop that vectorises with gathers
 (``forces_block``'s pair loop): there 32-bit signed indices are what the gather takes, unsigned
 ones cost 64-bit index gathers (measured 25% slower); nor in ``lucy.hydro.forces._near``, where
-the force loop after it (inlined in the same function) ran 20-40% slower (64^3, 1 thread).
+the force loop after it (inlined in the same function) ran 20-40% slower (64^3, 1 thread);
+``near_pairs`` walks the lists through its own copy (``_near_xh``), unsigned.
 """
 
 from __future__ import annotations

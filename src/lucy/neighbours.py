@@ -109,6 +109,14 @@ class NeighbourList:
         return self._max_length
 
     @property
+    def max_radius(self) -> float:
+        """The largest search radius R (set at the build; cached)."""
+        r = getattr(self, "_max_radius", None)
+        if r is None:
+            r = self._max_radius = float(self.radius.max()) if self.n else 0.0
+        return r
+
+    @property
     def mean_length(self) -> float:
         nb = int(np.count_nonzero(self.built))
         return float(self.used[0]) / max(nb, 1)

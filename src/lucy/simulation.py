@@ -658,13 +658,19 @@ class Simulation:
         cross = self._buffer("cross", int(ub[-1]), nb.INDEX)
         nn = np.empty(len(active), dtype=np.int64)
         cnt = np.empty(len(active), dtype=np.int64)
+        # (every h within its list's radius: the lists are valid for the work rows)
         frc.near_pairs(
             active,
             A["is_active"].view(np.uint8),  # a bool array in the loop nest blocks vectorising
-            q,
+            p.x,
+            p.v,
+            p.h,
+            p.cs,
             nl.span,
-            nl.idx,
+            nl.idx.view(np.uint32),
+            self.box.lo,
             nl.period,
+            nl.max_radius,
             nl.max_length,
             ph.support,
             ph.beta,

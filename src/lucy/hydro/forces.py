@@ -137,10 +137,18 @@ def separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2):
 
 
 @njit(cache=True, inline="always")
+def _either(r2, ra2, s2, hb, a, b):
+    """Whether b (not a) lies within either kernel: r < support max(h_a, h_b), ra2 = (support
+    h_a)^2, s2 = support^2."""
+    return (r2 < max(ra2, s2 * hb * hb)) & (b != a)  # (no short-circuit: no branch)
+
+
+@njit(cache=True, inline="always")
 def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
-    # The neighbours of a within either kernel (r < support max(h_a, h_b), b != a), compacted
-    # branch-free into bx, by, bz (separations, periodic minimum image dx - L rint(dx/L)) and
-    # bb (indices); returns their number. Reads only the first cache line of each row (x, h).
+    # The neighbours of a within either kernel (``_either``), compacted branch-free into bx, by,
+    # bz (separations, periodic minimum image dx - L rint(dx/L)) and bb (indices); returns their
+    # number. Reads only the first cache line of each row (x, h). (The list's entries signed:
+    # see lucy.jit)
     p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     xa0 = q[a, 0]
     xa1 = q[a, 1]
@@ -152,12 +160,38 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
         b = idx[k0 + t]
         dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
         r2 = dx * dx + dy * dy + dz * dz
-        hb = q[b, H]
+        hb = q[b, H]  # (read before the stores, which might alias it)
         bx[nc] = dx
         by[nc] = dy
         bz[nc] = dz
         bb[nc] = b
-        nc += 1 if (r2 < max(ra2, s2 * hb * hb)) and b != a else 0
+        nc += 1 if _either(r2, ra2, s2, hb, a, b) else 0
+    return nc
+
+
+@njit(cache=True, inline="always")
+def _near_xh(x, h, a, ra2, li, s2, wrap, p0, p1, p2, i0, i1, i2, bx, by, bz, bb):
+    # ``_near`` over the list view li (entries read unsigned, see lucy.jit) from the compact x
+    # and h, inlined with ``wrap`` a constant (False: plain differences, see ``near_pairs``)
+    xa0 = x[a, 0]
+    xa1 = x[a, 1]
+    xa2 = x[a, 2]
+    nc = 0
+    for t in range(li.shape[0]):
+        b = li[t]
+        if wrap:
+            dx, dy, dz = separation(xa0, xa1, xa2, x, b, p0, p1, p2, i0, i1, i2)
+        else:
+            dx = xa0 - x[b, 0]
+            dy = xa1 - x[b, 1]
+            dz = xa2 - x[b, 2]
+        r2 = dx * dx + dy * dy + dz * dz
+        hb = h[b]
+        bx[nc] = dx
+        by[nc] = dy
+        bz[nc] = dz
+        bb[nc] = b
+        nc += 1 if _either(r2, ra2, s2, hb, a, b) else 0
     return nc
 
 
@@ -165,10 +199,15 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
 def near_pairs(
     active,
     is_active,
-    q,
+    x,
+    v,
+    h,
+    cs,
     span,
     idx,
+    lo,
     period,
+    reach,
     maxlen,
     support,
     beta,
@@ -185,10 +224,20 @@ def near_pairs(
     upper bound), the inactive ones of them, in that order, to cross[ub[i]:ub[i] + cnt[i]], and
     the signal maxima maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab,
     0)) over them (the inputs of ``lucy.timestepping.signal_speed``; the values ``forces``
-    returns, to round-off). ``maxlen`` >= the longest list. The block-step loops then walk
-    these lists."""
+    returns, to round-off). ``idx``: the lists' entries as np.uint32; ``maxlen`` >= the longest
+    list; ``reach`` >= support h of every particle the lists reach. The block-step loops then
+    walk these lists.
+
+    Positions lie in [lo, lo + L) on periodic axes: when a is at least ``reach`` from both walls
+    of every periodic axis, every b within either kernel is its own nearest image, and the
+    plain differences keep the same pairs, bit for bit (as in ``lucy.hydro.density._gather``).
+    Reads the compact x, v, h, c_s (fewer cache lines than the packed rows), the list unsigned:
+    the compaction and signal loops 10-25% faster (64^3 box, 129 list entries a particle, 1
+    thread), near_pairs 8% (48^3 Sedov, 2 threads: 2.23-2.36 s against 2.04-2.14 s)."""
     nact = active.shape[0]
     chunk = 64
+    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
+    s2 = support * support
     for ic in prange((nact + chunk - 1) // chunk):
         bx = np.empty(maxlen)
         by = np.empty(maxlen)
@@ -198,23 +247,33 @@ def near_pairs(
         act = np.empty(maxlen, dtype=np.uint8)
         for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
             a = active[ia]
-            ha = q[a, H]
+            ha = h[a]
             ra2 = (support * ha) ** 2
             base = ub[ia]
             # compacted straight into a's part of near (a 64^3 box, 30% active: 8% faster than
             # scratch and a copy)
             bb = near[base:]
-            nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
+            li = idx[span[a, 0] : span[a, 1]]
+            wrap = False
+            for k in range(3):
+                if period[k] > 0.0:
+                    y = x[a, k] - lo[k]
+                    wrap |= y < reach or period[k] - y < reach
+            if wrap:
+                nc = _near_xh(x, h, a, ra2, li, s2, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb)
+            else:
+                nc = _near_xh(x, h, a, ra2, li, s2, False, p0, p1, p2, i0, i1, i2, bx, by, bz, bb)
             # the signal terms (a loop that vectorises), their maxima after it
+            va0 = v[a, 0]
+            va1 = v[a, 1]
+            va2 = v[a, 2]
             for t in range(nc):
                 b = bb[t]
                 dx = bx[t]
                 dy = by[t]
                 dz = bz[t]
-                vdx = (q[a, 3] - q[b, 3]) * dx + (q[a, 4] - q[b, 4]) * dy + (q[a, 5] - q[b, 5]) * dz
-                smu[t], svs[t] = _signal(
-                    q[b, H], q[b, CS], dx * dx + dy * dy + dz * dz, ha, vdx, beta
-                )
+                vdx = (va0 - v[b, 0]) * dx + (va1 - v[b, 1]) * dy + (va2 - v[b, 2]) * dz
+                smu[t], svs[t] = _signal(h[b], cs[b], dx * dx + dy * dy + dz * dz, ha, vdx, beta)
             for t in range(nc):
                 act[t] = is_active[bb[t]]
             mm = 0.0
