@@ -23,7 +23,7 @@ from numba import njit, prange
 
 from ..jit import FASTMATH
 from ..kernels import w_dw
-from .forces import inverse_periods, separation
+from .forces import compact, inverse_periods
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
@@ -36,33 +36,6 @@ GATHER_MARGIN = 0.01
 
 # flag values
 OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
-
-
-@njit(cache=True, inline="always")
-def _gather_loop(a, r2max, x, span, idx, p0, p1, p2, i0, i1, i2, wrap, bx, by, bz, bb):
-    # the loop of ``_gather``, inlined with ``wrap`` a constant; the list a view, its entries
-    # (and so bb's) unsigned: no index wraparound in this loop or ``_stage`` (see lucy.jit)
-    xa0 = x[a, 0]
-    xa1 = x[a, 1]
-    xa2 = x[a, 2]
-    k0 = span[a, 0]
-    nk = span[a, 1] - k0
-    nc = 0
-    li = idx[k0 : k0 + nk]
-    for t in range(nk):
-        b = li[t]
-        if wrap:
-            dx, dy, dz = separation(xa0, xa1, xa2, x, b, p0, p1, p2, i0, i1, i2)
-        else:
-            dx = xa0 - x[b, 0]
-            dy = xa1 - x[b, 1]
-            dz = xa2 - x[b, 2]
-        bx[nc] = dx
-        by[nc] = dy
-        bz[nc] = dz
-        bb[nc] = b
-        nc += 1 if dx * dx + dy * dy + dz * dz < r2max else 0
-    return nc
 
 
 @njit(cache=True, inline="always")
@@ -80,9 +53,14 @@ def _gather(a, r2max, x, span, idx, lo, period, bx, by, bz, bb):
         if period[k] > 0.0:
             y = x[a, k] - lo[k]
             wrap |= y < r or period[k] - y < r
+    # (the list a view, its entries and so bb's unsigned: no index wraparound in the
+    # compaction or in ``_stage``, see lucy.jit; h unread: bx stands in)
+    li = idx[span[a, 0] : span[a, 1]]
     if wrap:
-        return _gather_loop(a, r2max, x, span, idx, p0, p1, p2, i0, i1, i2, True, bx, by, bz, bb)
-    return _gather_loop(a, r2max, x, span, idx, p0, p1, p2, i0, i1, i2, False, bx, by, bz, bb)
+        return compact(
+            x, bx, a, r2max, li, 0.0, False, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
+        )
+    return compact(x, bx, a, r2max, li, 0.0, False, False, p0, p1, p2, i0, i1, i2, bx, by, bz, bb)
 
 
 @njit(cache=True, inline="always")

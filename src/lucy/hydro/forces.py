@@ -170,9 +170,13 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
 
 
 @njit(cache=True, inline="always")
-def _near_xh(x, h, a, ra2, li, s2, wrap, p0, p1, p2, i0, i1, i2, bx, by, bz, bb):
-    # ``_near`` over the list view li (entries read unsigned, see lucy.jit) from the compact x
-    # and h, inlined with ``wrap`` a constant (False: plain differences, see ``near_pairs``)
+def compact(x, h, a, r2a, li, s2, either, wrap, p0, p1, p2, i0, i1, i2, bx, by, bz, bb):
+    """The separations x_a - x_b of the list view ``li`` (entries read unsigned, see lucy.jit)
+    compacted branch-free into bx, by, bz, bb where b is kept: within either kernel
+    (``_either``, r2a = (support h_a)^2, s2 = support^2) when ``either``, else r^2 < r2a (h
+    unused); returns how many. Inlined with ``either`` and ``wrap`` constants (``wrap``: the
+    periodic minimum image, else plain differences, exact for a particle far enough from the
+    periodic walls: see ``near_pairs`` and ``lucy.hydro.density._gather``)."""
     xa0 = x[a, 0]
     xa1 = x[a, 1]
     xa2 = x[a, 2]
@@ -186,12 +190,15 @@ def _near_xh(x, h, a, ra2, li, s2, wrap, p0, p1, p2, i0, i1, i2, bx, by, bz, bb)
             dy = xa1 - x[b, 1]
             dz = xa2 - x[b, 2]
         r2 = dx * dx + dy * dy + dz * dz
-        hb = h[b]
+        if either:
+            keep = _either(r2, r2a, s2, h[b], a, b)
+        else:
+            keep = r2 < r2a
         bx[nc] = dx
         by[nc] = dy
         bz[nc] = dz
         bb[nc] = b
-        nc += 1 if _either(r2, ra2, s2, hb, a, b) else 0
+        nc += 1 if keep else 0
     return nc
 
 
@@ -260,9 +267,13 @@ def near_pairs(
                     y = x[a, k] - lo[k]
                     wrap |= y < reach or period[k] - y < reach
             if wrap:
-                nc = _near_xh(x, h, a, ra2, li, s2, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb)
+                nc = compact(
+                    x, h, a, ra2, li, s2, True, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
+                )
             else:
-                nc = _near_xh(x, h, a, ra2, li, s2, False, p0, p1, p2, i0, i1, i2, bx, by, bz, bb)
+                nc = compact(
+                    x, h, a, ra2, li, s2, True, False, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
+                )
             # the signal terms (a loop that vectorises), their maxima after it
             va0 = v[a, 0]
             va1 = v[a, 1]
