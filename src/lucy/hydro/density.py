@@ -23,7 +23,7 @@ from numba import njit, prange
 
 from ..jit import FASTMATH
 from ..kernels import w_dw
-from .forces import compact, inverse_periods
+from .forces import compact, inverse_periods, needs_wrap
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
@@ -40,23 +40,14 @@ OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 @njit(cache=True, inline="always")
 def _gather(a, r2max, x, span, idx, lo, period, bx, by, bz, bb):
-    # the separations of a's whole list (periodic minimum image dx - L rint(dx/L)), kept
-    # (branch-free compaction into bx, by, bz, bb) when r^2 < r2max; returns how many.
-    # Positions lie in [lo, lo + L) (wrapped at every drift): when a is at least
-    # R = sqrt(r2max) from both walls of every periodic axis, each b with |dx_min| < R is its
-    # own nearest image (x_a - dx_min is in the box), and any other b's plain |dx| >= its
-    # |dx_min| >= R drops it, so the plain difference keeps the same pairs, bit for bit
+    # the separations of a's whole list (periodic minimum image dx - L rint(dx/L), or plain
+    # differences where those are the same: ``needs_wrap`` with R = sqrt(r2max)), kept
+    # (branch-free compaction into bx, by, bz, bb) when r^2 < r2max; returns how many. The
+    # list a view, its entries and so bb's unsigned: no index wraparound in the compaction or
+    # in ``_stage`` (see lucy.jit); h unread (bx stands in)
     p0, p1, p2, i0, i1, i2 = inverse_periods(period)
-    r = math.sqrt(r2max)
-    wrap = False
-    for k in range(3):
-        if period[k] > 0.0:
-            y = x[a, k] - lo[k]
-            wrap |= y < r or period[k] - y < r
-    # (the list a view, its entries and so bb's unsigned: no index wraparound in the
-    # compaction or in ``_stage``, see lucy.jit; h unread: bx stands in)
     li = idx[span[a, 0] : span[a, 1]]
-    if wrap:
+    if needs_wrap(x, a, lo, period, math.sqrt(r2max)):
         return compact(
             x, bx, a, r2max, li, 0.0, False, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
         )

@@ -170,13 +170,26 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
 
 
 @njit(cache=True, inline="always")
+def needs_wrap(x, a, lo, period, r):
+    """False when a is at least r from both walls of every periodic axis (positions in
+    [lo, lo + L), wrapped at every drift): then each b with |dx_min| < r is its own nearest
+    image (x_a - dx_min is in the box), and any other b's plain |dx| >= its |dx_min| >= r, so
+    the plain differences keep the same pairs within r, bit for bit."""
+    wrap = False
+    for k in range(3):
+        if period[k] > 0.0:
+            y = x[a, k] - lo[k]
+            wrap |= y < r or period[k] - y < r
+    return wrap
+
+
+@njit(cache=True, inline="always")
 def compact(x, h, a, r2a, li, s2, either, wrap, p0, p1, p2, i0, i1, i2, bx, by, bz, bb):
     """The separations x_a - x_b of the list view ``li`` (entries read unsigned, see lucy.jit)
     compacted branch-free into bx, by, bz, bb where b is kept: within either kernel
     (``_either``, r2a = (support h_a)^2, s2 = support^2) when ``either``, else r^2 < r2a (h
     unused); returns how many. Inlined with ``either`` and ``wrap`` constants (``wrap``: the
-    periodic minimum image, else plain differences, exact for a particle far enough from the
-    periodic walls: see ``near_pairs`` and ``lucy.hydro.density._gather``)."""
+    periodic minimum image, else plain differences: see ``needs_wrap``)."""
     xa0 = x[a, 0]
     xa1 = x[a, 1]
     xa2 = x[a, 2]
@@ -235,9 +248,7 @@ def near_pairs(
     list; ``reach`` >= support h of every particle the lists reach. The block-step loops then
     walk these lists.
 
-    Positions lie in [lo, lo + L) on periodic axes: when a is at least ``reach`` from both walls
-    of every periodic axis, every b within either kernel is its own nearest image, and the
-    plain differences keep the same pairs, bit for bit (as in ``lucy.hydro.density._gather``).
+    Plain differences for a particle at least ``reach`` from the periodic walls (``needs_wrap``).
     Reads the compact x, v, h, c_s (fewer cache lines than the packed rows), the list unsigned:
     the compaction and signal loops 10-25% faster (64^3 box, 129 list entries a particle, 1
     thread), near_pairs 8% (48^3 Sedov, 2 threads: 2.23-2.36 s against 2.04-2.14 s)."""
@@ -261,12 +272,7 @@ def near_pairs(
             # scratch and a copy)
             bb = near[base:]
             li = idx[span[a, 0] : span[a, 1]]
-            wrap = False
-            for k in range(3):
-                if period[k] > 0.0:
-                    y = x[a, k] - lo[k]
-                    wrap |= y < reach or period[k] - y < reach
-            if wrap:
+            if needs_wrap(x, a, lo, period, reach):
                 nc = compact(
                     x, h, a, ra2, li, s2, True, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
                 )
