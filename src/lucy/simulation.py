@@ -675,7 +675,7 @@ class Simulation:
             ph.support,
             ph.beta,
             ub,
-            near,
+            near.view(np.uint32),
             nn,
             cross,
             cnt,

@@ -244,7 +244,8 @@ def near_pairs(
     upper bound), the inactive ones of them, in that order, to cross[ub[i]:ub[i] + cnt[i]], and
     the signal maxima maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab,
     0)) over them (the inputs of ``lucy.timestepping.signal_speed``; the values ``forces``
-    returns, to round-off). ``idx``: the lists' entries as np.uint32; ``maxlen`` >= the longest
+    returns, to round-off). ``idx`` and ``near``: np.uint32 views (of the lists' entries, and of
+    the int32 buffer that the block-step loops read after); ``maxlen`` >= the longest
     list; ``reach`` >= support h of every particle the lists reach. The block-step loops then
     walk these lists.
 
@@ -260,6 +261,11 @@ def near_pairs(
         bx = np.empty(maxlen)
         by = np.empty(maxlen)
         bz = np.empty(maxlen)
+        du0 = np.empty(maxlen)
+        du1 = np.empty(maxlen)
+        du2 = np.empty(maxlen)
+        hb = np.empty(maxlen)
+        cb = np.empty(maxlen)
         smu = np.empty(maxlen)
         svs = np.empty(maxlen)
         act = np.empty(maxlen, dtype=np.uint8)
@@ -280,19 +286,27 @@ def near_pairs(
                 nc = compact(
                     x, h, a, ra2, li, s2, True, False, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
                 )
-            # the signal terms (a loop that vectorises), their maxima after it
+            # v_a - v_b, h_b, c_b and b's flag staged in contiguous scratch, so that the signal
+            # loop vectorises (as the density's ``_stage``): near_pairs 13-15% faster (64^3
+            # box, 129 list entries a particle, 1 thread: 1286 against 1528 ns an active
+            # particle, all active; 1549 against 1779 ns, 30%)
             va0 = v[a, 0]
             va1 = v[a, 1]
             va2 = v[a, 2]
             for t in range(nc):
                 b = bb[t]
+                du0[t] = va0 - v[b, 0]
+                du1[t] = va1 - v[b, 1]
+                du2[t] = va2 - v[b, 2]
+                hb[t] = h[b]
+                cb[t] = cs[b]
+                act[t] = is_active[b]
+            for t in range(nc):
                 dx = bx[t]
                 dy = by[t]
                 dz = bz[t]
-                vdx = (va0 - v[b, 0]) * dx + (va1 - v[b, 1]) * dy + (va2 - v[b, 2]) * dz
-                smu[t], svs[t] = _signal(h[b], cs[b], dx * dx + dy * dy + dz * dz, ha, vdx, beta)
-            for t in range(nc):
-                act[t] = is_active[bb[t]]
+                vdx = du0[t] * dx + du1[t] * dy + du2[t] * dz
+                smu[t], svs[t] = _signal(hb[t], cb[t], dx * dx + dy * dy + dz * dz, ha, vdx, beta)
             mm = 0.0
             vm = 0.0
             for t in range(nc):
