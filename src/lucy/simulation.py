@@ -687,7 +687,7 @@ class Simulation:
         lim = float(2**self.config.time.limiter_bins) if self.config.time.limiter_bins else 0.0
         ts.assign_steps(
             active,
-            A["is_active"],
+            A["is_active"].view(np.uint8),
             A["dt_cand"],
             A["t0"],
             A["t1"],
@@ -696,7 +696,7 @@ class Simulation:
             self._smax,
             lim,
             ub,
-            near,
+            near.view(np.uint32),
             nn,
             A["new_len"],
             ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick),

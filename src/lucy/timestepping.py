@@ -78,16 +78,23 @@ def assign_steps(
     ``limit_factor`` times the step of each neighbour within either kernel (their candidates
     for active ones, their current steps otherwise: a symmetric relation, that of the pairs
     and of ``wake_up``), as an aligned power of two. The neighbours of a = active[i] are
-    near[ub[i]:ub[i] + nn[i]] (``lucy.hydro.forces.near_pairs``). ``dt_floor``: a lower bound
+    near[ub[i]:ub[i] + nn[i]] (``lucy.hydro.forces.near_pairs``; a np.uint32 view), ``is_active``
+    one uint8 a particle. ``dt_floor``: a lower bound
     of every particle's step or candidate (``shortest_step``)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
         lim = dt_cand[a]
         # no neighbour's step is below dt_floor: within limit_factor of it, nothing limits a
         if limit_factor > 0 and lim > limit_factor * dt_floor:
-            for k in range(ub[ia], ub[ia] + nn[ia]):
-                b = near[k]
-                dtb = dt_cand[b] if is_active[b] else (t1[b] - t0[b]) * tick
+            # the list a view, its entries unsigned (``near`` a np.uint32 view: see
+            # ``lucy.jit``), both steps read and one selected (no branch on is_active, which
+            # the edge of the active region makes unpredictable)
+            lst = near[ub[ia] : ub[ia] + nn[ia]]
+            for k in range(lst.shape[0]):
+                b = lst[k]
+                dc = dt_cand[b]
+                ds = (t1[b] - t0[b]) * tick
+                dtb = dc if is_active[b] != 0 else ds
                 lim = min(lim, limit_factor * dtb)
         limit_ticks = lim / tick
         if limit_ticks >= 9.0e18:
