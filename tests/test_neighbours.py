@@ -125,12 +125,14 @@ def test_near_pairs_of_the_active_particles(rng):
     active = np.flatnonzero(is_active).astype(np.int64)
     ub = np.zeros(len(active) + 1, dtype=np.int64)
     np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
-    near, cross = (np.empty(ub[-1], dtype=np.int64) for _ in range(2))
+    # (the buffers and views that lucy.simulation passes)
+    near, cross = (np.empty(ub[-1], dtype=nb.INDEX) for _ in range(2))
     nn, cnt = (np.empty(len(active), dtype=np.int64) for _ in range(2))
     maxmu, vsmax = np.zeros(n), np.zeros(n)
     frc.near_pairs(
-        active, is_active, x, v, h, cs, nl.span, nl.idx.view(np.uint32), box.lo, grid.period,
-        nl.max_radius, nl.max_length, support, beta, ub, near, nn, cross, cnt, maxmu, vsmax,
+        active, is_active.view(np.uint8), x, v, h, cs, nl.span, nl.idx.view(np.uint32), box.lo,
+        grid.period, nl.max_radius, nl.max_length, support, beta, ub, near.view(np.uint32), nn,
+        cross, cnt, maxmu, vsmax,
     )  # fmt: skip
     for i, a in enumerate(active):
         dx = box.minimum_image(x[a] - x)

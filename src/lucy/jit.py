@@ -24,7 +24,9 @@ the entries unsigned for the staging loop after it). Not in a loop that vectoris
 (``forces_block``'s pair loop): there 32-bit signed indices are what the gather takes, unsigned
 ones cost 64-bit index gathers (measured 25% slower); nor in ``lucy.hydro.forces._near``, where
 the force loop after it (inlined in the same function) ran 20-40% slower (64^3, 1 thread);
-``near_pairs`` and the density walk them unsigned through ``lucy.hydro.forces.compact``.
+``near_pairs`` and the density walk them unsigned through ``lucy.hydro.forces.compact``, and
+``near_pairs`` writes (``assign_steps`` reads) the block steps' short lists through an unsigned
+view.
 """
 
 from __future__ import annotations

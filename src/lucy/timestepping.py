@@ -78,9 +78,9 @@ def assign_steps(
     ``limit_factor`` times the step of each neighbour within either kernel (their candidates
     for active ones, their current steps otherwise: a symmetric relation, that of the pairs
     and of ``wake_up``), as an aligned power of two. The neighbours of a = active[i] are
-    near[ub[i]:ub[i] + nn[i]] (``lucy.hydro.forces.near_pairs``; a np.uint32 view), ``is_active``
-    one uint8 a particle. ``dt_floor``: a lower bound
-    of every particle's step or candidate (``shortest_step``)."""
+    near[ub[i]:ub[i] + nn[i]] (``lucy.hydro.forces.near_pairs``; a np.uint32 view);
+    ``is_active``: one uint8 a particle; ``dt_floor``: a lower bound of every particle's step or
+    candidate (``shortest_step``)."""
     for ia in prange(active.shape[0]):
         a = active[ia]
         lim = dt_cand[a]
