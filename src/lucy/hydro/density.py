@@ -23,64 +23,60 @@ from numba import njit, prange
 
 from ..jit import FASTMATH
 from ..kernels import w_dw
-from .forces import compact, inverse_periods, needs_wrap
+from .forces import _ipow, inverse_periods, needs_wrap, separation
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
-
-#: the h-rho iteration keeps the pairs within support (1 + GATHER_MARGIN) h of its first pass,
-#: so that a second pass at an h up to that much larger sums them again without walking the
-#: list (with block steps ~half the particles need one: their Newton step after the predicted h
-#: is > 1e-4 for 47%, > 3e-3 for 0.5% of them, 32^3 Sedov); the extra pairs cost ~3% of the sums
-GATHER_MARGIN = 0.01
 
 # flag values
 OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
 
 
-@njit(cache=True, inline="always")
-def _gather(a, r2max, x, span, idx, lo, period, bx, by, bz, bb):
-    # the separations of a's whole list (periodic minimum image dx - L rint(dx/L), or plain
-    # differences where those are the same: ``needs_wrap`` with R = sqrt(r2max)), kept
-    # (branch-free compaction into bx, by, bz, bb) when r^2 < r2max; returns how many. The
-    # list a view, its entries and so bb's unsigned: no index wraparound in the compaction or
-    # in ``_stage`` (see lucy.jit); h unread (bx stands in)
-    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
-    li = idx[span[a, 0] : span[a, 1]]
-    if needs_wrap(x, a, lo, period, math.sqrt(r2max)):
-        return compact(
-            x, bx, a, r2max, li, 0.0, False, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
-        )
-    return compact(x, bx, a, r2max, li, 0.0, False, False, p0, p1, p2, i0, i1, i2, bx, by, bz, bb)
+# rows of the per-chunk scratch of ``_stage`` and ``_sums``
+DX, DY, DZ, DU0, DU1, DU2, MB, SMB = 0, 1, 2, 3, 4, 5, 6, 7
 
 
 @njit(cache=True, inline="always")
-def _stage(a, nc, v, m, sgn, full, bb, du0, du1, du2, mb, smb):
-    # v_a - v_b, m_b (and sgn_b m_b when ``full``) of the nc kept pairs, copied to contiguous
-    # scratch: with every operand contiguous the loop of ``_sums`` vectorises (sqrt, divide and
-    # kernel 4 pairs at a time with AVX2), which an indexed load v[b, .] in it prevents
-    # (density pass at 64^3, 2 threads, Zen 3: 1.43x faster). Staged again before each pass
-    # of the h iteration, not once per gather: as fast (measured) and the copy is then hot
+def _stage(a, li, x, v, m, sgn, full, wrap, periods, st):
+    # x_a - x_b (periodic minimum image when ``wrap``, else plain differences: see
+    # ``needs_wrap``), v_a - v_b, m_b (and sgn_b m_b when ``full``) of every entry of a's list
+    # view ``li`` (entries unsigned: see lucy.jit), copied to the rows of ``st``, so that the
+    # loop of ``_sums`` vectorises. The whole list, not the pairs within support only: those
+    # beyond add exact zeros there, a branch-free compaction of the pairs costs more than
+    # their sums (64^3 box, list 88 entries for 58 pairs: the pass 10% faster), and every pass
+    # of the h iteration sums the same scratch, up to the largest h the list serves
+    p0, p1, p2, i0, i1, i2 = periods
+    xa0 = x[a, 0]
+    xa1 = x[a, 1]
+    xa2 = x[a, 2]
     va0 = v[a, 0]
     va1 = v[a, 1]
     va2 = v[a, 2]
-    for t in range(nc):
-        b = bb[t]
-        du0[t] = va0 - v[b, 0]
-        du1[t] = va1 - v[b, 1]
-        du2[t] = va2 - v[b, 2]
-        mb[t] = m[b]
+    for t in range(li.shape[0]):
+        b = li[t]
+        if wrap:
+            dx, dy, dz = separation(xa0, xa1, xa2, x, b, p0, p1, p2, i0, i1, i2)
+        else:
+            dx = xa0 - x[b, 0]
+            dy = xa1 - x[b, 1]
+            dz = xa2 - x[b, 2]
+        st[DX, t] = dx
+        st[DY, t] = dy
+        st[DZ, t] = dz
+        st[DU0, t] = va0 - v[b, 0]
+        st[DU1, t] = va1 - v[b, 1]
+        st[DU2, t] = va2 - v[b, 2]
+        st[MB, t] = m[b]
         if full:
-            smb[t] = sgn[b] * m[b]
+            st[SMB, t] = sgn[b] * m[b]
 
 
 @njit(cache=True, inline="always")
-def _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb):
+def _sums(ha, nc, kid, dim, full, st):
     # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
-    #  sum sgn_b m w) over the nc pairs kept by ``_gather`` and staged by ``_stage`` (any of
-    #  them outside the support adds exact zeros: the kernels are truncated powers); the curl
-    #  and sign sums only when ``full``. The particle itself contributes its w(0) and no
-    #  velocity terms (dx = 0, dw(0) = 0).
+    #  sum sgn_b m w) over the nc entries staged by ``_stage`` (those outside the support add
+    #  exact zeros: the kernels are truncated powers; the particle itself adds its w(0) and no
+    #  velocity terms: dx = 0, dw(0) = 0); the curl and sign sums only when ``full``.
     hinv = 1.0 / ha
     rs = 0.0
     drs = 0.0
@@ -90,23 +86,23 @@ def _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb):
     c2 = 0.0
     rsg = 0.0
     for t in range(nc):
-        dx = bx[t]
-        dy = by[t]
-        dz = bz[t]
+        dx = st[DX, t]
+        dy = st[DY, t]
+        dz = st[DZ, t]
         r = math.sqrt(dx * dx + dy * dy + dz * dz)
         rinv = 1.0 / max(r, 1e-300)
         qq = r * hinv
         w, dw = w_dw(kid, qq, dim)
-        mbt = mb[t]
+        mbt = st[MB, t]
         rs += mbt * w
         drs -= mbt * (dim * w + qq * dw)
         fr = mbt * dw * rinv
-        u0 = du0[t]
-        u1 = du1[t]
-        u2 = du2[t]
+        u0 = st[DU0, t]
+        u1 = st[DU1, t]
+        u2 = st[DU2, t]
         s_div += fr * (u0 * dx + u1 * dy + u2 * dz)
         if full:
-            rsg += smb[t] * w
+            rsg += st[SMB, t] * w
             c0 += fr * (u1 * dz - u2 * dy)
             c1 += fr * (u2 * dx - u0 * dz)
             c2 += fr * (u0 * dy - u1 * dx)
@@ -151,17 +147,10 @@ def _density_compiled(kid: int, mode: int, full: bool):
         nact = active.shape[0]
         chunk = 64
         for ic in prange((nact + chunk - 1) // chunk):
-            bx = np.empty(maxlen)
-            by = np.empty(maxlen)
-            bz = np.empty(maxlen)
-            bb = np.empty(maxlen, dtype=np.uint32)
-            du0 = np.empty(maxlen)
-            du1 = np.empty(maxlen)
-            du2 = np.empty(maxlen)
-            mb = np.empty(maxlen)
-            smb = np.empty(maxlen if full else 0)
+            st = np.empty((8 if full else 7, maxlen))
+            periods = inverse_periods(period)
             for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
-                # density, h, Omega and the velocity derivatives of a (bx .. smb: scratch)
+                # density, h, Omega and the velocity derivatives of a (st: scratch)
                 a = active[ia]
                 ha = h[a]
                 flag[a] = OK
@@ -169,32 +158,32 @@ def _density_compiled(kid: int, mode: int, full: bool):
                 hlo = 0.0
                 hhi = np.inf
                 converged = mode != MODE_GRADH
-                # the pairs kept serve every h up to hkept: most iterations need only the sums
-                # again (the Newton steps after a predicted h are mostly < 1e-2, see GATHER_MARGIN)
-                hkept = -1.0
-                nc = 0
+                li = idx[span[a, 0] : span[a, 1]]
+                nc = li.shape[0]
+                # every h of the iteration is <= max(h_a, hmax_a) (it stops at hmax_a): the
+                # plain differences serve them all when a is that support from the walls
+                if needs_wrap(x, a, lo, period, support * max(ha, hmax[a])):
+                    _stage(a, li, x, v, m, sgn, full, True, periods, st)
+                else:
+                    _stage(a, li, x, v, m, sgn, full, False, periods, st)
                 # one call site of _sums (it is inlined): the other modes leave after one pass
                 for _ in range(maxiter if mode == MODE_GRADH else 1):
-                    if ha > hkept:
-                        hkept = ha * (1.0 + GATHER_MARGIN) if mode == MODE_GRADH else ha
-                        nc = _gather(
-                            a, (support * hkept) ** 2, x, span, idx, lo, period, bx, by, bz, bb
-                        )
-                    _stage(a, nc, v, m, sgn, full, bb, du0, du1, du2, mb, smb)
-                    sums = _sums(ha, nc, kid, dim, full, bx, by, bz, du0, du1, du2, mb, smb)
+                    sums = _sums(ha, nc, kid, dim, full, st)
                     if mode != MODE_GRADH:
                         break
-                    hd = sigma / ha**dim
+                    # (integer powers by multiplication: with pow() the pass 2-8% slower)
+                    hinv = 1.0 / ha
+                    hd = sigma * _ipow(hinv, dim)
                     rs = sums[0] * hd
-                    drs = sums[1] * hd / ha  # d rho_sum / dh
-                    rh = ma * (hfact / ha) ** dim
+                    drs = sums[1] * hd * hinv  # d rho_sum / dh
+                    rh = ma * _ipow(hfact * hinv, dim)
                     f = rs - rh
                     # |rho_sum - rho_h| < d tol rho_h: h within tol (relative) of the root, as
                     # d rho_h / rho_h = -d dh / h (Phantom's tolh convention)
                     if abs(f) < dim * tol * rh:
                         converged = True
                         break
-                    df = drs + dim * rh / ha
+                    df = drs + dim * rh * hinv
                     if f < 0.0:
                         hlo = ha
                     else:
@@ -212,8 +201,9 @@ def _density_compiled(kid: int, mode: int, full: bool):
                 if not converged and flag[a] == OK:
                     flag[a] = NOT_CONVERGED
                 h[a] = ha
-                hd = sigma / ha**dim
-                g = hd / ha  # sigma h^-(d+1): dW/dr = g dw
+                hinv = 1.0 / ha
+                hd = sigma * _ipow(hinv, dim)
+                g = hd * hinv  # sigma h^-(d+1): dW/dr = g dw
                 if mode == MODE_CONTINUITY:
                     om = 1.0
                     rhoa = rho[a]
