@@ -19,14 +19,15 @@ non-negative (``idx[k]`` with k from ``range(span[a, 0], span[a, 1])``, ``x[b]``
 from an int32 list: a test and an add each). A scalar loop that walks a list therefore takes it
 as a view indexed by ``range(len)`` and reads its entries as ``np.uint32`` (lists hold int32, N <
 2**31; mix them with int64 only, never uint64, which numba would promote to float64): a bare
-list-walking sum 7x faster, ``mark_touched`` 4-6x, the density pass 13% (its compaction keeps
-the entries unsigned for the staging loop after it). Not in a loop that vectorises with gathers
-(``forces_block``'s pair loop): there 32-bit signed indices are what the gather takes, unsigned
-ones cost 64-bit index gathers (measured 25% slower); nor in ``lucy.hydro.forces._near``, where
-the force loop after it (inlined in the same function) ran 20-40% slower (64^3, 1 thread);
-``near_pairs`` and the density walk them unsigned through ``lucy.hydro.forces.compact``, and
-``near_pairs`` writes (``assign_steps`` reads) the block steps' short lists through an unsigned
-view.
+list-walking sum 7x faster, ``mark_touched`` 4-6x, the density pass 13%. Not in a loop that
+vectorises with gathers (``forces_block``'s pair loop): there 32-bit signed indices are what the
+gather takes, unsigned ones cost 64-bit index gathers (measured 25% slower). In
+``lucy.hydro.forces._near`` the list is an unsigned view indexed from span[a, 0] (the index
+wrapped, the entries not): a view of a's list there, signed or not, keeps the force loop after
+it (inlined in the same function) from vectorising (1.4x slower, 64^3), as did a loop over the
+axes in ``needs_wrap`` before it; ``near_pairs`` walks them unsigned through
+``lucy.hydro.forces.compact``, the density through its ``_stage``, and ``near_pairs`` writes
+(``assign_steps`` reads) the block steps' short lists through an unsigned view.
 """
 
 from __future__ import annotations

@@ -533,7 +533,9 @@ class Simulation:
             p.vsmax,
             nl.span,
             nl.idx,
+            self.box.lo,
             nl.period,
+            nl.max_radius,
             nl.max_length,
             *ph.force_params,
         )

@@ -144,11 +144,14 @@ def _either(r2, ra2, s2, hb, a, b):
 
 
 @njit(cache=True, inline="always")
-def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
+def _near(q, a, ra2, span, idx, period, support, wrap, bx, by, bz, bb):
     # The neighbours of a within either kernel (``_either``), compacted branch-free into bx, by,
-    # bz (separations, periodic minimum image dx - L rint(dx/L)) and bb (indices); returns their
-    # number. Reads only the first cache line of each row (x, h). (The list's entries signed:
-    # see lucy.jit)
+    # bz (separations: the periodic minimum image dx - L rint(dx/L) when ``wrap``, else plain
+    # differences, see ``needs_wrap``) and bb (indices, signed: the gathers of the pair loop
+    # after it take them so); returns their number. Reads only the first cache line of each
+    # row (x, h), which the pair loop reads next. ``idx`` an unsigned view, indexed from
+    # span[a, 0] (a view of a's list instead, as ``compact`` walks, keeps the pair loop after
+    # it from vectorising: 1.4x slower)
     p0, p1, p2, i0, i1, i2 = inverse_periods(period)
     xa0 = q[a, 0]
     xa1 = q[a, 1]
@@ -158,7 +161,12 @@ def _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb):
     nc = 0
     for t in range(span[a, 1] - k0):
         b = idx[k0 + t]
-        dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
+        if wrap:
+            dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
+        else:
+            dx = xa0 - q[b, 0]
+            dy = xa1 - q[b, 1]
+            dz = xa2 - q[b, 2]
         r2 = dx * dx + dy * dy + dz * dz
         hb = q[b, H]  # (read before the stores, which might alias it)
         bx[nc] = dx
@@ -174,13 +182,15 @@ def needs_wrap(x, a, lo, period, r):
     """False when a is at least r from both walls of every periodic axis (positions in
     [lo, lo + L), wrapped at every drift): then each b with |dx_min| < r is its own nearest
     image (x_a - dx_min is in the box), and any other b's plain |dx| >= its |dx_min| >= r, so
-    the plain differences keep the same pairs within r, bit for bit."""
-    wrap = False
-    for k in range(3):
-        if period[k] > 0.0:
-            y = x[a, k] - lo[k]
-            wrap |= y < r or period[k] - y < r
-    return wrap
+    the plain differences keep the same pairs within r, bit for bit. (Straight-line code: a
+    loop over the axes here kept the force loop after it from vectorising.)"""
+    y0 = x[a, 0] - lo[0]
+    y1 = x[a, 1] - lo[1]
+    y2 = x[a, 2] - lo[2]
+    w0 = (period[0] > 0.0) & ((y0 < r) | (period[0] - y0 < r))
+    w1 = (period[1] > 0.0) & ((y1 < r) | (period[1] - y1 < r))
+    w2 = (period[2] > 0.0) & ((y2 < r) | (period[2] - y2 < r))
+    return w0 | w1 | w2
 
 
 @njit(cache=True, inline="always")
@@ -464,7 +474,9 @@ def _forces_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct)
         vsmax,
         span,
         idx,
+        lo,
         period,
+        reach,
         maxlen,
         sigma,
         support,
@@ -486,7 +498,10 @@ def _forces_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct)
                 hainv = q[a, HINV]
                 ga = sigma * _ipow(hainv, dim + 1)
                 ra2 = (support * ha) ** 2
-                nc = _near(q, a, ra2, span, idx, period, support, bx, by, bz, bb)
+                if needs_wrap(q, a, lo, period, reach):
+                    nc = _near(q, a, ra2, span, idx, period, support, True, bx, by, bz, bb)
+                else:
+                    nc = _near(q, a, ra2, span, idx, period, support, False, bx, by, bz, bb)
                 ax = 0.0
                 ay = 0.0
                 az = 0.0
@@ -559,7 +574,9 @@ def forces(
     vsmax,
     span,
     idx,
+    lo,
     period,
+    reach,
     maxlen,
     kid,
     dim,
@@ -574,8 +591,10 @@ def forces(
 ) -> None:
     """Accelerations ``acc``, du/dt ``du`` and the signal maxima ``maxmu``, ``vsmax`` (see
     ``near_pairs``) of the active particles (in place), from the packed particle array ``q``
-    (see ``pack``); ``maxlen`` >= the longest list. Two passes a particle, as in the density:
-    the neighbours within either kernel (``_near``), then the pair terms of those only."""
+    (see ``pack``); ``maxlen`` >= the longest list; ``reach`` >= support h of every particle
+    (plain differences for a particle at least that far from the periodic walls, see
+    ``needs_wrap``; ``lo`` the box's lower corner). Two passes a particle: the neighbours
+    within either kernel (``_near``), then the pair terms of those only."""
     conduct = bool(alpha_u > 0.0 and evolve_u)
     _forces_compiled(
         int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
@@ -587,8 +606,10 @@ def forces(
         maxmu,
         vsmax,
         span,
-        idx,
+        idx.view(np.uint32),
+        lo,
         period,
+        reach,
         maxlen,
         sigma,
         support,
