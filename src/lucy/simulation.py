@@ -408,6 +408,7 @@ class Simulation:
                 mode,
                 full,
                 nl.max_length,
+                (1.0 + ph.skin) ** ph.dim > dens.COMPACT_ABOVE,
             )
             need = act[self._flag[act] == dens.NEED_LIST]
             if not len(need):

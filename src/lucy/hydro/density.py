@@ -23,13 +23,27 @@ from numba import njit, prange
 
 from ..jit import FASTMATH
 from ..kernels import w_dw
-from .forces import _ipow, inverse_periods, needs_wrap, separation
+from .forces import _ipow, compact, inverse_periods, needs_wrap, separation
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
 
 # flag values
 OK, NEED_LIST, NOT_CONVERGED = 0, 1, 2
+
+#: lists that cover more than this many times the kernel's volume ((1 + skin)^d: block steps'
+#: skin 0.3 in 3D, 2.2) are compacted to the pairs within the support before the sums
+#: (``compacted``); shorter ones (global steps' 0.15, 1.52) are summed whole. 64^3 box, list 88
+#: entries for 58 pairs: whole 10% faster; 48^3 Sedov, block steps (129 for 57, ~half the
+#: particles iterating twice): compacted 15-30% faster
+COMPACT_ABOVE = 1.8
+
+#: compacted: the h-rho iteration keeps the pairs within support (1 + GATHER_MARGIN) h of its
+#: first pass, so that a second pass at an h up to that much larger sums them again without
+#: walking the list (with block steps ~half the particles need one: their Newton step after the
+#: predicted h is > 1e-4 for 47%, > 3e-3 for 0.5% of them, 32^3 Sedov); the extra pairs cost
+#: ~3% of the sums
+GATHER_MARGIN = 0.01
 
 
 # rows of the per-chunk scratch of ``_stage`` and ``_sums``
@@ -63,6 +77,36 @@ def _stage(a, li, x, v, m, sgn, full, wrap, periods, st):
         st[DX, t] = dx
         st[DY, t] = dy
         st[DZ, t] = dz
+        st[DU0, t] = va0 - v[b, 0]
+        st[DU1, t] = va1 - v[b, 1]
+        st[DU2, t] = va2 - v[b, 2]
+        st[MB, t] = m[b]
+        if full:
+            st[SMB, t] = sgn[b] * m[b]
+
+
+@njit(cache=True, inline="always")
+def _gather(a, r2max, x, li, wrap, periods, st, bb):
+    # compacted: the separations of a's whole list (as ``_stage``'s) kept (branch-free
+    # compaction into the rows DX, DY, DZ of ``st`` and bb, unsigned) when r^2 < r2max; returns
+    # how many (h unread: a row stands in)
+    p0, p1, p2, i0, i1, i2 = periods
+    sx = st[DX]
+    return compact(
+        x, sx, a, r2max, li, 0.0, False, wrap, p0, p1, p2, i0, i1, i2, sx, st[DY], st[DZ], bb
+    )
+
+
+@njit(cache=True, inline="always")
+def _stage_kept(a, nc, v, m, sgn, full, bb, st):
+    # compacted: v_a - v_b, m_b (and sgn_b m_b when ``full``) of the nc pairs kept by
+    # ``_gather`` to the other rows of ``st`` (staged again before each pass of the h
+    # iteration: as fast as once a gather, measured, and the copy is then hot)
+    va0 = v[a, 0]
+    va1 = v[a, 1]
+    va2 = v[a, 2]
+    for t in range(nc):
+        b = bb[t]
         st[DU0, t] = va0 - v[b, 0]
         st[DU1, t] = va1 - v[b, 1]
         st[DU2, t] = va2 - v[b, 2]
@@ -110,8 +154,9 @@ def _sums(ha, nc, kid, dim, full, st):
 
 
 @functools.cache
-def _density_compiled(kid: int, mode: int, full: bool):
-    # ``density`` compiled with the kernel id, the mode and ``full`` (closure) constants, so
+def _density_compiled(kid: int, mode: int, full: bool, compacted: bool):
+    # ``density`` compiled with the kernel id, the mode, ``full`` and ``compacted`` (closure)
+    # constants, so
     # that w_dw inlines branch-free and the pair loop vectorises (a run-time id in the loop
     # blocks that; a run-time ``full`` costs 15% at 64^3 on 1 thread, Zen 4); compiled (or
     # loaded from numba's cache, which keys each copy by the constants) on first use of each
@@ -148,6 +193,7 @@ def _density_compiled(kid: int, mode: int, full: bool):
         chunk = 64
         for ic in prange((nact + chunk - 1) // chunk):
             st = np.empty((8 if full else 7, maxlen))
+            bb = np.empty(maxlen if compacted else 0, dtype=np.uint32)
             periods = inverse_periods(period)
             for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
                 # density, h, Omega and the velocity derivatives of a (st: scratch)
@@ -162,12 +208,26 @@ def _density_compiled(kid: int, mode: int, full: bool):
                 nc = li.shape[0]
                 # every h of the iteration is <= max(h_a, hmax_a) (it stops at hmax_a): the
                 # plain differences serve them all when a is that support from the walls
-                if needs_wrap(x, a, lo, period, support * max(ha, hmax[a])):
-                    _stage(a, li, x, v, m, sgn, full, True, periods, st)
-                else:
-                    _stage(a, li, x, v, m, sgn, full, False, periods, st)
+                wrap = needs_wrap(x, a, lo, period, support * max(ha, hmax[a]))
+                if not compacted:
+                    if wrap:
+                        _stage(a, li, x, v, m, sgn, full, True, periods, st)
+                    else:
+                        _stage(a, li, x, v, m, sgn, full, False, periods, st)
+                # compacted: the pairs kept serve every h up to hkept: most iterations need only
+                # the sums again (the Newton steps after a predicted h are mostly < 1e-2)
+                hkept = -1.0
                 # one call site of _sums (it is inlined): the other modes leave after one pass
                 for _ in range(maxiter if mode == MODE_GRADH else 1):
+                    if compacted:
+                        if ha > hkept:
+                            hkept = ha * (1.0 + GATHER_MARGIN) if mode == MODE_GRADH else ha
+                            r2 = (support * hkept) ** 2
+                            if wrap:
+                                nc = _gather(a, r2, x, li, True, periods, st, bb)
+                            else:
+                                nc = _gather(a, r2, x, li, False, periods, st, bb)
+                        _stage_kept(a, nc, v, m, sgn, full, bb, st)
                     sums = _sums(ha, nc, kid, dim, full, st)
                     if mode != MODE_GRADH:
                         break
@@ -256,6 +316,7 @@ def density(
     mode,
     full,
     maxlen,
+    compacted: bool = False,
 ) -> None:
     """Density, Omega, div v, curl v and drho/dt of the particles in ``active``.
 
@@ -274,8 +335,10 @@ def density(
     ``lo``: the box's lower corner (positions lie in [lo, lo + period) on periodic axes).
     hmax[a] is the largest h the neighbour list of a can serve. flag[a] is set to NEED_LIST when
     h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
+    ``compacted``: sum the pairs within the support only (see COMPACT_ABOVE), else every
+    entry of the lists (the same sums, to round-off).
     """
-    _density_compiled(int(kid), int(mode), bool(full))(
+    _density_compiled(int(kid), int(mode), bool(full), bool(compacted))(
         active,
         x,
         v,
