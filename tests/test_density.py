@@ -106,3 +106,38 @@ def test_density_in_an_offset_periodic_box(tmp_path):
     r = sim.physics.support * q.h[:, None]
     inside = np.all((y >= r) & (box.size - y >= r), axis=1)
     assert 0 < inside.sum() < q.n
+
+
+def test_whole_and_compacted_lists_sum_the_same(tmp_path):
+    """Lists of (1 + skin)^3 = 2.20 and 1.52 times the kernel's volume are compacted to the
+    pairs within the support before the sums, and summed whole
+    (``lucy.hydro.density.COMPACT_ABOVE``): compacted, from a first h 30% too small (several
+    passes of the h iteration, past the first gather's margin, and list rebuilds), the
+    brute-force density at the h-rho relation; whole, from that h, the same h, rho, Omega,
+    div v and curl v to round-off."""
+    from lucy.hydro import density as dens
+
+    out = {}
+    h_of_id = None
+    for skin in (0.3, 0.15):
+        p, box = lattice_box(3, 10, lattice="close-packed", jitter=0.3)
+        p.v[:] = np.random.default_rng(5).normal(size=p.v.shape)
+        if h_of_id is None:
+            p.h *= 0.7
+        else:
+            p.h[:] = h_of_id[p.ids]
+        sim = sim_from_particles(p, box, tmp_path, neighbours={"skin": skin})
+        assert ((1.0 + sim.physics.skin) ** 3 > dens.COMPACT_ABOVE) == (skin == 0.3)
+        sim.compute_density(curl=True)
+        q = sim.particles
+        np.testing.assert_allclose(q.rho, _brute_density(q.x, q.m, q.h, box), rtol=1e-12)
+        rho_h = q.m * (sim.physics.hfact / q.h) ** 3
+        assert np.max(np.abs(q.rho / rho_h - 1.0)) < 3 * sim.physics.h_tol
+        if h_of_id is None:
+            h_of_id = np.empty(q.ids.max() + 1)
+            h_of_id[q.ids] = q.h
+        order = np.argsort(q.ids)
+        out[skin] = {k: getattr(q, k)[order].copy() for k in ("h", "rho", "omega", "divv", "curlv")}
+    for k, whole in out[0.15].items():
+        scale = np.abs(whole).max()
+        np.testing.assert_allclose(out[0.3][k], whole, rtol=1e-12, atol=1e-12 * scale, err_msg=k)

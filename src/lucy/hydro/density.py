@@ -51,14 +51,16 @@ DX, DY, DZ, DU0, DU1, DU2, MB, SMB = 0, 1, 2, 3, 4, 5, 6, 7
 
 
 @njit(cache=True, inline="always")
-def _stage(a, li, x, v, m, sgn, full, wrap, periods, st):
+def _stage(a, li, x, v, m, sgn, full, wrap, equal_m, periods, st):
     # x_a - x_b (periodic minimum image when ``wrap``, else plain differences: see
     # ``needs_wrap``), v_a - v_b, m_b (and sgn_b m_b when ``full``) of every entry of a's list
     # view ``li`` (entries unsigned: see lucy.jit), copied to the rows of ``st``, so that the
-    # loop of ``_sums`` vectorises. The whole list, not the pairs within support only: those
-    # beyond add exact zeros there, a branch-free compaction of the pairs costs more than
-    # their sums (64^3 box, list 88 entries for 58 pairs: the pass 10% faster), and every pass
-    # of the h iteration sums the same scratch, up to the largest h the list serves
+    # loop of ``_sums`` vectorises; m_b not when ``equal_m`` (every mass m_a: a load and a
+    # store less an entry, the pass 15-20% faster, 64^3). The whole list, not the pairs within
+    # the support only: those beyond add exact zeros there, a branch-free compaction of the
+    # pairs costs more than their sums (64^3 box, list 88 entries for 58 pairs: the pass 10%
+    # faster), and every pass of the h iteration sums the same scratch, up to the largest h
+    # the list serves
     p0, p1, p2, i0, i1, i2 = periods
     xa0 = x[a, 0]
     xa1 = x[a, 1]
@@ -80,9 +82,10 @@ def _stage(a, li, x, v, m, sgn, full, wrap, periods, st):
         st[DU0, t] = va0 - v[b, 0]
         st[DU1, t] = va1 - v[b, 1]
         st[DU2, t] = va2 - v[b, 2]
-        st[MB, t] = m[b]
+        if not equal_m:
+            st[MB, t] = m[b]
         if full:
-            st[SMB, t] = sgn[b] * m[b]
+            st[SMB, t] = sgn[b] * (m[a] if equal_m else m[b])
 
 
 @njit(cache=True, inline="always")
@@ -98,7 +101,7 @@ def _gather(a, r2max, x, li, wrap, periods, st, bb):
 
 
 @njit(cache=True, inline="always")
-def _stage_kept(a, nc, v, m, sgn, full, bb, st):
+def _stage_kept(a, nc, v, m, sgn, full, equal_m, bb, st):
     # compacted: v_a - v_b, m_b (and sgn_b m_b when ``full``) of the nc pairs kept by
     # ``_gather`` to the other rows of ``st`` (staged again before each pass of the h
     # iteration: as fast as once a gather, measured, and the copy is then hot)
@@ -110,17 +113,19 @@ def _stage_kept(a, nc, v, m, sgn, full, bb, st):
         st[DU0, t] = va0 - v[b, 0]
         st[DU1, t] = va1 - v[b, 1]
         st[DU2, t] = va2 - v[b, 2]
-        st[MB, t] = m[b]
+        if not equal_m:
+            st[MB, t] = m[b]
         if full:
-            st[SMB, t] = sgn[b] * m[b]
+            st[SMB, t] = sgn[b] * (m[a] if equal_m else m[b])
 
 
 @njit(cache=True, inline="always")
-def _sums(ha, nc, kid, dim, full, st):
+def _sums(ha, nc, kid, dim, full, equal_m, ma, st):
     # (sum m w, -sum m (d w + q dw), sum m dw/r v_ab.dx, sum m dw/r (v_ab x dx)_{0,1,2},
     #  sum sgn_b m w) over the nc entries staged by ``_stage`` (those outside the support add
     #  exact zeros: the kernels are truncated powers; the particle itself adds its w(0) and no
-    #  velocity terms: dx = 0, dw(0) = 0); the curl and sign sums only when ``full``.
+    #  velocity terms: dx = 0, dw(0) = 0); the curl and sign sums only when ``full``; every
+    #  m_b = ma when ``equal_m``.
     hinv = 1.0 / ha
     rs = 0.0
     drs = 0.0
@@ -137,7 +142,7 @@ def _sums(ha, nc, kid, dim, full, st):
         rinv = 1.0 / max(r, 1e-300)
         qq = r * hinv
         w, dw = w_dw(kid, qq, dim)
-        mbt = st[MB, t]
+        mbt = ma if equal_m else st[MB, t]
         rs += mbt * w
         drs -= mbt * (dim * w + qq * dw)
         fr = mbt * dw * rinv
@@ -153,14 +158,24 @@ def _sums(ha, nc, kid, dim, full, st):
     return rs, drs, s_div, c0, c1, c2, rsg
 
 
+@njit(cache=True, parallel=True)
+def equal_masses(m) -> bool:
+    """True when every entry of ``m`` is the same (or there is none)."""
+    lo = np.inf
+    hi = -np.inf
+    for i in prange(m.shape[0]):
+        lo = min(lo, m[i])
+        hi = max(hi, m[i])
+    return not hi > lo
+
+
 @functools.cache
-def _density_compiled(kid: int, mode: int, full: bool, compacted: bool):
-    # ``density`` compiled with the kernel id, the mode, ``full`` and ``compacted`` (closure)
-    # constants, so
-    # that w_dw inlines branch-free and the pair loop vectorises (a run-time id in the loop
-    # blocks that; a run-time ``full`` costs 15% at 64^3 on 1 thread, Zen 4); compiled (or
-    # loaded from numba's cache, which keys each copy by the constants) on first use of each
-    # combination, as in ``lucy.hydro.forces._forces_compiled``
+def _density_compiled(kid: int, mode: int, full: bool, compacted: bool, equal_m: bool):
+    # ``density`` compiled with the kernel id, the mode, ``full``, ``compacted`` and
+    # ``equal_m`` (closure) constants, so that w_dw inlines branch-free and the pair loop
+    # vectorises (a run-time id in the loop blocks that; a run-time ``full`` costs 15% at 64^3
+    # on 1 thread, Zen 4); compiled (or loaded from numba's cache, which keys each copy by the
+    # constants) on first use of each combination, as in ``lucy.hydro.forces._forces_compiled``
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def density_kernel(
         active,
@@ -192,7 +207,7 @@ def _density_compiled(kid: int, mode: int, full: bool, compacted: bool):
         nact = active.shape[0]
         chunk = 64
         for ic in prange((nact + chunk - 1) // chunk):
-            st = np.empty((8 if full else 7, maxlen))
+            st = np.empty((8 if full else 7, maxlen))  # (row MB unused when equal_m)
             bb = np.empty(maxlen if compacted else 0, dtype=np.uint32)
             periods = inverse_periods(period)
             for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
@@ -211,9 +226,9 @@ def _density_compiled(kid: int, mode: int, full: bool, compacted: bool):
                 wrap = needs_wrap(x, a, lo, period, support * max(ha, hmax[a]))
                 if not compacted:
                     if wrap:
-                        _stage(a, li, x, v, m, sgn, full, True, periods, st)
+                        _stage(a, li, x, v, m, sgn, full, True, equal_m, periods, st)
                     else:
-                        _stage(a, li, x, v, m, sgn, full, False, periods, st)
+                        _stage(a, li, x, v, m, sgn, full, False, equal_m, periods, st)
                 # compacted: the pairs kept serve every h up to hkept: most iterations need only
                 # the sums again (the Newton steps after a predicted h are mostly < 1e-2)
                 hkept = -1.0
@@ -227,8 +242,8 @@ def _density_compiled(kid: int, mode: int, full: bool, compacted: bool):
                                 nc = _gather(a, r2, x, li, True, periods, st, bb)
                             else:
                                 nc = _gather(a, r2, x, li, False, periods, st, bb)
-                        _stage_kept(a, nc, v, m, sgn, full, bb, st)
-                    sums = _sums(ha, nc, kid, dim, full, st)
+                        _stage_kept(a, nc, v, m, sgn, full, equal_m, bb, st)
+                    sums = _sums(ha, nc, kid, dim, full, equal_m, ma, st)
                     if mode != MODE_GRADH:
                         break
                     # (integer powers by multiplication: with pow() the pass 2-8% slower)
@@ -336,9 +351,10 @@ def density(
     hmax[a] is the largest h the neighbour list of a can serve. flag[a] is set to NEED_LIST when
     h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
     ``compacted``: sum the pairs within the support only (see COMPACT_ABOVE), else every
-    entry of the lists (the same sums, to round-off).
+    entry of the lists (the same sums, to round-off). Equal masses (``equal_masses``) are not
+    read per neighbour (the same sums).
     """
-    _density_compiled(int(kid), int(mode), bool(full), bool(compacted))(
+    _density_compiled(int(kid), int(mode), bool(full), bool(compacted), bool(equal_masses(m)))(
         active,
         x,
         v,
