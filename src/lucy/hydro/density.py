@@ -23,7 +23,7 @@ from numba import njit, prange
 
 from ..jit import FASTMATH
 from ..kernels import w_dw
-from .forces import _ipow, compact, inverse_periods, needs_wrap, separation
+from .forces import _ipow, compact, inverse_periods, needs_wrap, separation_or_plain
 
 MODE_GRADH, MODE_FIXED_H, MODE_CONTINUITY = 0, 1, 2
 
@@ -51,6 +51,18 @@ DX, DY, DZ, DU0, DU1, DU2, MB, SMB = 0, 1, 2, 3, 4, 5, 6, 7
 
 
 @njit(cache=True, inline="always")
+def _stage_vm(a, b, t, va0, va1, va2, v, m, sgn, full, equal_m, st):
+    # entry t of the scratch: v_a - v_b, m_b (not when ``equal_m``), sgn_b m_b (when ``full``)
+    st[DU0, t] = va0 - v[b, 0]
+    st[DU1, t] = va1 - v[b, 1]
+    st[DU2, t] = va2 - v[b, 2]
+    if not equal_m:
+        st[MB, t] = m[b]
+    if full:
+        st[SMB, t] = sgn[b] * (m[a] if equal_m else m[b])
+
+
+@njit(cache=True, inline="always")
 def _stage(a, li, x, v, m, sgn, full, wrap, equal_m, periods, st):
     # x_a - x_b (periodic minimum image when ``wrap``, else plain differences: see
     # ``needs_wrap``), v_a - v_b, m_b (and sgn_b m_b when ``full``) of every entry of a's list
@@ -70,22 +82,11 @@ def _stage(a, li, x, v, m, sgn, full, wrap, equal_m, periods, st):
     va2 = v[a, 2]
     for t in range(li.shape[0]):
         b = li[t]
-        if wrap:
-            dx, dy, dz = separation(xa0, xa1, xa2, x, b, p0, p1, p2, i0, i1, i2)
-        else:
-            dx = xa0 - x[b, 0]
-            dy = xa1 - x[b, 1]
-            dz = xa2 - x[b, 2]
+        dx, dy, dz = separation_or_plain(xa0, xa1, xa2, x, b, wrap, p0, p1, p2, i0, i1, i2)
         st[DX, t] = dx
         st[DY, t] = dy
         st[DZ, t] = dz
-        st[DU0, t] = va0 - v[b, 0]
-        st[DU1, t] = va1 - v[b, 1]
-        st[DU2, t] = va2 - v[b, 2]
-        if not equal_m:
-            st[MB, t] = m[b]
-        if full:
-            st[SMB, t] = sgn[b] * (m[a] if equal_m else m[b])
+        _stage_vm(a, b, t, va0, va1, va2, v, m, sgn, full, equal_m, st)
 
 
 @njit(cache=True, inline="always")
@@ -110,13 +111,7 @@ def _stage_kept(a, nc, v, m, sgn, full, equal_m, bb, st):
     va2 = v[a, 2]
     for t in range(nc):
         b = bb[t]
-        st[DU0, t] = va0 - v[b, 0]
-        st[DU1, t] = va1 - v[b, 1]
-        st[DU2, t] = va2 - v[b, 2]
-        if not equal_m:
-            st[MB, t] = m[b]
-        if full:
-            st[SMB, t] = sgn[b] * (m[a] if equal_m else m[b])
+        _stage_vm(a, b, t, va0, va1, va2, v, m, sgn, full, equal_m, st)
 
 
 @njit(cache=True, inline="always")

@@ -137,6 +137,15 @@ def separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2):
 
 
 @njit(cache=True, inline="always")
+def separation_or_plain(xa0, xa1, xa2, q, b, wrap, p0, p1, p2, i0, i1, i2):
+    """``separation`` when ``wrap`` (a constant at each call site), else the plain differences
+    x_a - x_b (the same where ``needs_wrap`` is False)."""
+    if wrap:
+        return separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
+    return xa0 - q[b, 0], xa1 - q[b, 1], xa2 - q[b, 2]
+
+
+@njit(cache=True, inline="always")
 def _either(r2, ra2, s2, hb, a, b):
     """Whether b (not a) lies within either kernel: r < support max(h_a, h_b), ra2 = (support
     h_a)^2, s2 = support^2."""
@@ -161,12 +170,7 @@ def _near(q, a, ra2, span, idx, period, support, wrap, bx, by, bz, bb):
     nc = 0
     for t in range(span[a, 1] - k0):
         b = idx[k0 + t]
-        if wrap:
-            dx, dy, dz = separation(xa0, xa1, xa2, q, b, p0, p1, p2, i0, i1, i2)
-        else:
-            dx = xa0 - q[b, 0]
-            dy = xa1 - q[b, 1]
-            dz = xa2 - q[b, 2]
+        dx, dy, dz = separation_or_plain(xa0, xa1, xa2, q, b, wrap, p0, p1, p2, i0, i1, i2)
         r2 = dx * dx + dy * dy + dz * dz
         hb = q[b, H]  # (read before the stores, which might alias it)
         bx[nc] = dx
@@ -206,12 +210,7 @@ def compact(x, h, a, r2a, li, s2, either, wrap, p0, p1, p2, i0, i1, i2, bx, by, 
     nc = 0
     for t in range(li.shape[0]):
         b = li[t]
-        if wrap:
-            dx, dy, dz = separation(xa0, xa1, xa2, x, b, p0, p1, p2, i0, i1, i2)
-        else:
-            dx = xa0 - x[b, 0]
-            dy = xa1 - x[b, 1]
-            dz = xa2 - x[b, 2]
+        dx, dy, dz = separation_or_plain(xa0, xa1, xa2, x, b, wrap, p0, p1, p2, i0, i1, i2)
         r2 = dx * dx + dy * dy + dz * dz
         if either:
             keep = _either(r2, r2a, s2, h[b], a, b)
