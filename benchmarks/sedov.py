@@ -13,6 +13,16 @@ compile is done on a tiny run first. ``--events``: the block events of the indiv
 their number of active particles (events, updates, wall time, time per update, list builds).
 ``--repeat K``: K runs of each, interleaved, and the median wall and CPU times (this machine is
 shared: its speed drifts by 10-20% between runs).
+
+``--lockstep K``: each pair's two runs side by side in two threads of this process, taking
+turns: a run advances until its simulated time reaches the next of K marks (t_end j / K), then
+waits for the other, and its wall and CPU time are counted only while it has the turn (its own
+steps, snapshots and checkpoints: set-up and the shock-radius fit excluded, as in the runs one
+after the other). Both runs then cross every stage of the blast within seconds of each other,
+so that the host's slow and fast spells (up to 2x over minutes here) hit both alike: run one
+after the other, the global run (minutes) and the individual one (under a minute) meet
+different spells, and the speed-ups of the pairs spread by 20-40% (2026-12-21: 3.61-5.32,
+3.99-5.15, 4.55-5.19 in three sets of three pairs).
 """
 
 from __future__ import annotations
@@ -20,6 +30,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import tempfile
+import threading
 import time
 
 import numpy as np
@@ -28,11 +39,61 @@ import numpy as np
 EVENT_BINS = (0, 1000, 5000, 20000, 65000, 10**12)
 
 
-def run(n: int, t_end: float, stepping: str, events: bool = False) -> dict:
+class Lockstep:
+    """Runs in threads of one process taking turns at marks of simulated time (``--lockstep``);
+    each one's wall and CPU time counted while it has the turn."""
+
+    def __init__(self, names: tuple[str, ...], t_end: float, turns: int) -> None:
+        self.cond = threading.Condition()
+        self.names = names
+        self.turn = names[0]
+        self.done: set[str] = set()
+        self.dt = t_end / turns
+        self.mark = dict.fromkeys(names, self.dt)
+        self.wall = dict.fromkeys(names, 0.0)
+        self.cpu = dict.fromkeys(names, 0.0)
+        self._t0 = (0.0, 0.0)
+
+    def acquire(self, name: str) -> None:
+        with self.cond:
+            self.cond.wait_for(lambda: self.turn == name)
+        self._t0 = (time.perf_counter(), time.process_time())
+
+    def pause(self, name: str) -> None:
+        # stop counting (still holding the turn)
+        self.wall[name] += time.perf_counter() - self._t0[0]
+        self.cpu[name] += time.process_time() - self._t0[1]
+
+    def release(self, name: str, finished: bool = False) -> None:
+        # (after pause)
+        with self.cond:
+            if finished:
+                self.done.add(name)
+            others = [k for k in self.names if k != name and k not in self.done]
+            self.turn = others[0] if others else name
+            self.cond.notify_all()
+
+    def before_step(self, name: str, t: float) -> None:
+        # at a mark: the turn to the other run (while it has not finished)
+        if t < self.mark[name] * (1.0 - 1e-12):
+            return
+        while self.mark[name] <= t * (1.0 + 1e-12):
+            self.mark[name] += self.dt
+        if len(self.done) + 1 < len(self.names):
+            self.pause(name)
+            self.release(name)
+            self.acquire(name)
+
+
+def run(
+    n: int, t_end: float, stepping: str, events: bool = False, lock: Lockstep | None = None
+) -> dict:
     from lucy.setups import sedov
     from lucy.simulation import Simulation
     from lucy.verify.sedov import measure
 
+    if lock is not None:
+        lock.acquire(stepping)
     out = tempfile.mkdtemp(prefix="lucy-sedov-")
     sim = Simulation.from_config(
         "sedov",
@@ -54,17 +115,33 @@ def run(n: int, t_end: float, stepping: str, events: bool = False) -> dict:
             log.append((len(sim.active), time.perf_counter() - t, sim.n_rebuilds - nb))
 
         sim._block_event = timed
+    if lock is not None:
+        step = sim.step
+
+        def stepped(dt: float) -> None:
+            lock.before_step(stepping, sim.time)
+            step(dt)
+
+        sim.step = stepped
+        lock.acquire(stepping)  # (the clock from here: the set-up not counted)
     w0, c0 = time.perf_counter(), time.process_time()
     try:
         summary = sim.run(progress=False, quiet=True)
     finally:
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+        if lock is not None:
+            lock.pause(stepping)
+            wall, cpu = lock.wall[stepping], lock.cpu[stepping]
         # (the snapshots and checkpoints of a 64^3 run take ~0.6 GB)
         shutil.rmtree(out, ignore_errors=True)
-    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     p = sim.particles
-    m = measure(
-        sim, sedov.Params(**sim.config.initial_conditions.params), 3, sim.config.hydro.kernel
-    )
+    try:
+        m = measure(
+            sim, sedov.Params(**sim.config.initial_conditions.params), 3, sim.config.hydro.kernel
+        )
+    finally:
+        if lock is not None:
+            lock.release(stepping, finished=True)
     return {
         "stepping": stepping,
         "N": p.n,
@@ -78,6 +155,32 @@ def run(n: int, t_end: float, stepping: str, events: bool = False) -> dict:
         **{k.replace("err_", "R_"): v for k, v in m.items() if k.startswith("err_")},
         "events": log,
     }
+
+
+def pair(n: int, t_end: float, kinds: tuple[str, ...], events: bool, turns: int) -> list[dict]:
+    """The runs of ``kinds`` side by side (``Lockstep``), in that order."""
+    lock = Lockstep(kinds, t_end, turns)
+    res: dict[str, dict] = {}
+    err: list[BaseException] = []
+
+    def work(kind: str) -> None:
+        try:
+            res[kind] = run(n, t_end, kind, events, lock)
+        except BaseException as exc:  # (re-raised below)
+            err.append(exc)
+            with lock.cond:
+                lock.done.add(kind)
+                lock.turn = next((k for k in kinds if k not in lock.done), kind)
+                lock.cond.notify_all()
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in kinds]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if err:
+        raise err[0]
+    return [res[k] for k in kinds]
 
 
 def print_events(log: list) -> None:
@@ -104,6 +207,13 @@ def main() -> None:
         "--repeat", type=int, default=1, help="runs of each, interleaved (the median is reported)"
     )
     ap.add_argument("--stepping", choices=("both", "global", "individual"), default="both")
+    ap.add_argument(
+        "--lockstep",
+        type=int,
+        default=0,
+        metavar="K",
+        help="each pair's runs side by side, taking turns at K marks of simulated time",
+    )
     args = ap.parse_args()
     import numba
 
@@ -117,8 +227,16 @@ def main() -> None:
         f"threads; 3D Sedov n = {args.n}, t_end = {args.t_end}"
     )
     kinds = ("global", "individual") if args.stepping == "both" else (args.stepping,)
-    # interleaved (g, i, g, i, ...): a shared machine's drifts hit both alike
-    runs = [[run(args.n, args.t_end, s, args.events) for s in kinds] for _ in range(args.repeat)]
+    if args.lockstep and len(kinds) == 2:
+        print(f"lockstep: the two runs of each pair taking turns at {args.lockstep} marks")
+        runs = [
+            pair(args.n, args.t_end, kinds, args.events, args.lockstep) for _ in range(args.repeat)
+        ]
+    else:
+        # interleaved (g, i, g, i, ...): a shared machine's drifts hit both alike
+        runs = [
+            [run(args.n, args.t_end, s, args.events) for s in kinds] for _ in range(args.repeat)
+        ]
     rows = []
     for j, kind in enumerate(kinds):
         each = sorted((r[j] for r in runs), key=lambda r: r["wall"])
