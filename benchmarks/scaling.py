@@ -39,16 +39,10 @@ def interleaved(sizes: list[int], threads: int, rounds: int, steps: int) -> None
     import time
 
     import numba
-    from throughput import make_sim
+    from throughput import warmed_sim
 
     numba.set_num_threads(threads)
-    sims = {}
-    for n in sizes:
-        sim = make_sim(n)
-        sim.initialise()
-        for _ in range(2):
-            sim.step(sim.timestep())
-        sims[n] = sim
+    sims = {n: warmed_sim(n) for n in sizes}
     wall = {n: [] for n in sizes}
     cpu = {n: [] for n in sizes}
     for k in range(rounds):

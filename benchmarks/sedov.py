@@ -21,8 +21,8 @@ steps, snapshots and checkpoints: set-up and the shock-radius fit excluded, as i
 after the other). Both runs then cross every stage of the blast within seconds of each other,
 so that the host's slow and fast spells (up to 2x over minutes here) hit both alike: run one
 after the other, the global run (minutes) and the individual one (under a minute) meet
-different spells, and the speed-ups of the pairs spread by 20-40% (2026-12-21: 3.61-5.32,
-3.99-5.15, 4.55-5.19 in three sets of three pairs).
+different spells, and the speed-ups of three pairs spread by 14-47% (2026-12-21/22: 3.61-5.32,
+3.99-5.15, 4.55-5.19 in three sets; in lockstep 4.45-4.64 and 4.45-5.15).
 """
 
 from __future__ import annotations
@@ -166,12 +166,9 @@ def pair(n: int, t_end: float, kinds: tuple[str, ...], events: bool, turns: int)
     def work(kind: str) -> None:
         try:
             res[kind] = run(n, t_end, kind, events, lock)
-        except BaseException as exc:  # (re-raised below)
+        except BaseException as exc:  # (re-raised below; the other run finishes alone)
             err.append(exc)
-            with lock.cond:
-                lock.done.add(kind)
-                lock.turn = next((k for k in kinds if k not in lock.done), kind)
-                lock.cond.notify_all()
+            lock.release(kind, finished=True)
 
     threads = [threading.Thread(target=work, args=(k,)) for k in kinds]
     for t in threads:

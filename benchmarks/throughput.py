@@ -66,6 +66,15 @@ def _timed(fn, repeat: int) -> tuple[float, float]:
     return float(np.median(walls)), float(np.median(cpus))
 
 
+def warmed_sim(n: int):
+    """``make_sim(n)`` initialised and two steps on (the timings start after them)."""
+    sim = make_sim(n)
+    sim.initialise()
+    for _ in range(2):
+        sim.step(sim.timestep())
+    return sim
+
+
 def worker(n: int, threads: int, steps: int, windows: int = 3, step_only: bool = False) -> dict:
     import numba
 
@@ -79,10 +88,7 @@ def worker(n: int, threads: int, steps: int, windows: int = 3, step_only: bool =
     tiny.step(tiny.timestep())
     load = time.perf_counter() - t0
     base = _rss_bytes()
-    sim = make_sim(n)
-    sim.initialise()
-    for _ in range(2):
-        sim.step(sim.timestep())
+    sim = warmed_sim(n)
     p = sim.particles
 
     def step():
