@@ -192,9 +192,10 @@ def test_state_dict_round_trip_is_complete(tmp_path):
     sim = Simulation.from_config(str(cfg), outdir=tmp_path / "a", overrides=["time.max_steps=7"])
     sim.run(quiet=True)
     state = sim.state_dict()
-    for key in ("particles/x", "particles/ids", "nlist/idx", "nlist/span", "time",
+    for key in ("particles/x", "particles/ids", "nlist/x0", "nlist/built", "time",
                 "step_count", "next_output", "_t_eval", "n_rebuilds", "balsara"):  # fmt: skip
         assert key in state, key
+    assert "nlist/idx" not in state  # (the lists' entries are made again on loading)
     path = write_checkpoint(tmp_path / "c.h5", state, sim.config.to_dict())
     back = Simulation.from_checkpoint(path)
     again = back.state_dict()
@@ -206,6 +207,35 @@ def test_state_dict_round_trip_is_complete(tmp_path):
         else:
             assert type(got) is type(value) and got == value, key
     assert back.outdir == tmp_path
+    a, b = sim.nlist, back.nlist
+    for i in np.flatnonzero(a.built):
+        assert np.array_equal(a.neighbours_of(i), b.neighbours_of(i)), i  # the same order
+
+
+def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path):
+    """A Sedov blast with block steps, saved at a step where its lazy lists were made both
+    ways (some with the big particles of the hot bubble searched apart, some not: the order
+    of a list near a big one differs), loaded (the lists made again from their build's
+    positions and radii) and run on: every array bitwise as in the uninterrupted run."""
+    over = ["initial_conditions.n=24", "time.t_end=0.05", "output.dt=0.05"]
+    ref = Simulation.from_config(
+        "sedov", outdir=tmp_path / "ref", overrides=over + ["time.stepping=individual"]
+    )
+    ref.initialise()
+    for _ in range(400):
+        ref.step(ref.timestep())
+        apart = ref.nlist.made_apart[ref.nlist.built]
+        if apart.any() and not apart.all():
+            break
+    assert apart.any() and not apart.all()
+    path = ref.write_checkpoint(tmp_path / "mid.h5")
+    back = Simulation.from_checkpoint(path)
+    for _ in range(60):
+        ref.step(ref.timestep())
+        back.step(back.timestep())
+    assert back.time == ref.time and back.n_rebuilds == ref.n_rebuilds
+    for name in ("x", "v", "u", "h", "rho", "ids"):
+        assert np.array_equal(getattr(back.particles, name), getattr(ref.particles, name)), name
 
 
 def test_block_step_state_without_the_div_v_rate_resumes(tmp_path):

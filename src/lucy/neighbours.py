@@ -75,6 +75,7 @@ class NeighbourList:
     x0: np.ndarray  # (N, 3) positions at build
     period: np.ndarray  # (3,) periodic lengths (0 = open axis)
     built: np.ndarray  # (N,) bool: the list of a is made
+    made_apart: np.ndarray  # (N,) bool: a's list was made with the big particles apart
     used: np.ndarray  # (1,) int64
     # lazy builds: the grid of x0 (empty arrays after a full build)
     grid_lo: np.ndarray  # (3,)
@@ -356,6 +357,7 @@ def lazy_lists(
         x0=x.copy(),
         period=grid.period.copy(),
         built=np.zeros(n, dtype=np.bool_),
+        made_apart=np.zeros(n, dtype=np.bool_),
         used=np.zeros(1, dtype=np.int64),
         grid_lo=grid.lo.copy(),
         grid_width=grid.width.copy(),
@@ -579,10 +581,14 @@ def _big_pairs(members, big_rank, big_start, big_idx, cov_start, cov_idx, counts
             counts[a] += k
 
 
-def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
+def ensure_built(
+    nl: NeighbourList, parts: np.ndarray | None = None, separate: bool | None = None
+) -> int:
     """Make the lists of the particles ``parts`` (default: all) not made yet (as of the build);
     returns how many lists were made. Cell by cell: the candidates of a cell serve every list
-    made in it."""
+    made in it. ``separate``: whether the big particles are searched apart (default: when
+    worth it; the lists' sets do not depend on it, the order of a list near a big particle
+    does: ``made_apart`` keeps it for ``remake``)."""
     ncells = len(nl.cell_start) - 1
     full = parts is None and not nl.built.any()
     if full:
@@ -611,7 +617,9 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
     # few lists: made as if no particle were big (the big ones' search costs more than it
     # saves them); else with the big ones apart (measured on the 64^3 Sedov state of
     # ``lazy_lists``: the search 0.03 s, the lists 1.1 us each cheaper near them)
-    separate = len(nl.big_rows) > 0 and (bool(nl.big_ready[0]) or SEPARATE_LISTS * nmem >= nl.n)
+    if separate is None:
+        separate = bool(nl.big_ready[0]) or SEPARATE_LISTS * nmem >= nl.n
+    separate = len(nl.big_rows) > 0 and separate
     if separate and not nl.big_ready[0]:
         _search_big(nl)
     args = (
@@ -688,10 +696,31 @@ def ensure_built(nl: NeighbourList, parts: np.ndarray | None = None) -> int:
         _big_pairs(*big, counts, nl.span, nl.idx, True)
     if full:
         nl.built[:] = True
+        nl.made_apart[:] = separate
     else:
         nl.built[members] = True
+        nl.made_apart[members] = separate
     nl.used[0] = total
     return nmem
+
+
+def remake(nl: NeighbourList) -> None:
+    """Make again the lists that ``nl.built`` marks, each as it was made (``made_apart``), from
+    the positions and radii of the build (``x0``, ``radius``): the same entries in the same
+    order (so the pair sums round as before), without storing them (checkpoints)."""
+    built = nl.built.copy()
+    apart = nl.made_apart.copy()
+    nl.built[:] = False
+    nl.made_apart[:] = False
+    nl.span[:] = 0
+    nl.used[0] = 0
+    if built.all() and (apart.all() or not apart.any()):
+        ensure_built(nl, None, bool(apart.any()))
+        return
+    for mode in (False, True):
+        parts = np.flatnonzero(built & (apart == mode))
+        if len(parts):
+            ensure_built(nl, parts, mode)
 
 
 @njit(cache=True, parallel=True)

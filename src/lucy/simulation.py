@@ -178,8 +178,11 @@ class Simulation:
         """Everything a step reads, to continue the run bitwise identically.
 
         Keys: ``particles/<name>`` (every array of :class:`Particles`, in the in-memory, Morton
-        order, and ``particles/dim``), ``aux/<name>``, ``nlist/<field>`` (the neighbour lists:
-        their pair order affects floating-point sums, so they are restored, not rebuilt),
+        order, and ``particles/dim``), ``aux/<name>`` (but the block-event scratch,
+        ``_EVENT_SCRATCH``), ``nlist/<field>`` (the neighbour lists
+        as of their build, all but their entries ``idx`` and ``span``: loading makes the lists
+        that were made again, each in the same order, ``lucy.neighbours.remake``, as their
+        pair order affects floating-point sums),
         ``box/<field>`` and the attributes named in :attr:`STATE_ATTRS` (None ones left out).
         Values are the live arrays (not copies) or Python scalars."""
         p = self.particles
@@ -187,13 +190,14 @@ class Simulation:
         for name in p.array_names():
             d[f"particles/{name}"] = getattr(p, name)
         for name, arr in self.aux.items():
-            d[f"aux/{name}"] = arr
+            if name not in self._EVENT_SCRATCH:  # (each event writes them before reading)
+                d[f"aux/{name}"] = arr
         if self.nlist is not None:
+            # the lists as of their build, without their entries (made again on loading: half
+            # a block-step checkpoint's bytes, 64^3 Sedov)
             for f in dataclasses.fields(self.nlist):
-                d[f"nlist/{f.name}"] = getattr(self.nlist, f.name)
-            # the entries in use (the rest of the buffer is room for lazy lists, or a larger
-            # old set's memory)
-            d["nlist/idx"] = self.nlist.idx[: int(self.nlist.used[0])]
+                if f.name not in ("idx", "span"):
+                    d[f"nlist/{f.name}"] = getattr(self.nlist, f.name)
         d["box/dim"] = int(self.box.dim)
         d["box/size"] = self.box.size
         d["box/periodic"] = self.box.periodic
@@ -238,11 +242,26 @@ class Simulation:
         if "divv_eval" in aux and "ddivv_eval" not in aux:
             # a checkpoint from before the second-order prediction: first order at first
             aux["ddivv_eval"] = np.zeros(len(aux["divv_eval"]))
+        if "t1" in aux:
+            # the block-event scratch (not saved)
+            n = len(aux["t1"])
+            for name in self._EVENT_SCRATCH:
+                if name not in aux:
+                    shape = (n, 3) if name in ("dv", "dv_open") else (n,)
+                    aux[name] = np.zeros(shape, np.int64 if name == "new_len" else np.float64)
         self.aux = aux
         # (the lists of a checkpoint that lacks some of their fields, from an older lucy, are
         # made again at the next step)
         fields = {f.name for f in dataclasses.fields(nb.NeighbourList)}
+        if nl and "idx" in nl and "made_apart" not in nl:
+            nl["made_apart"] = np.zeros(len(nl["built"]), dtype=np.bool_)  # (stored entries)
+        remake = bool(nl) and "idx" not in nl and fields - {"idx", "span"} <= nl.keys()
+        if remake:
+            nl["span"] = np.zeros((len(nl["radius"]), 2), dtype=np.int64)
+            nl["idx"] = np.empty(max(int(nl["used"][0]), 64), dtype=nb.INDEX)
         self.nlist = nb.NeighbourList(**nl) if nl and fields <= nl.keys() else None
+        if remake and self.nlist is not None:
+            nb.remake(self.nlist)
         if box:
             self.box = Box(
                 dim=int(box["dim"]), size=box["size"], periodic=box["periodic"], lo=box["lo"]

@@ -8,7 +8,7 @@ Layout:
 
 ``/state/<key>`` (datasets)
     one per entry of :meth:`lucy.simulation.Simulation.state_dict` (keys such as
-    ``particles/x``, ``nlist/idx``, ``time``), arrays in their in-memory order and dtype,
+    ``particles/x``, ``nlist/x0``, ``time``), arrays in their in-memory order and dtype,
     scalars as 0-d datasets with the attribute ``kind = "scalar"``.
 ``/`` (attributes)
     ``format`` = "lucy-checkpoint", ``version``, ``lucy_version``, ``time``, ``step``,
