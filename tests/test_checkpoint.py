@@ -212,11 +212,14 @@ def test_state_dict_round_trip_is_complete(tmp_path):
         assert np.array_equal(a.neighbours_of(i), b.neighbours_of(i)), i  # the same order
 
 
-def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path):
+@pytest.mark.parametrize("layout", ["lists made again", "entries saved"])
+def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path, layout):
     """A Sedov blast with block steps, saved at a step where its lazy lists were made both
     ways (some with the big particles of the hot bubble searched apart, some not: the order
     of a list near a big one differs), loaded (the lists made again from their build's
-    positions and radii) and run on: every array bitwise as in the uninterrupted run."""
+    positions and radii) and run on: every array bitwise as in the uninterrupted run. So too
+    from the layout of older checkpoints (the lists' entries saved, not how they were made),
+    loaded and saved again (the entries kept until the next build)."""
     over = ["initial_conditions.n=24", "time.t_end=0.05", "output.dt=0.05"]
     ref = Simulation.from_config(
         "sedov", outdir=tmp_path / "ref", overrides=over + ["time.stepping=individual"]
@@ -229,6 +232,17 @@ def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path):
             break
     assert apart.any() and not apart.all()
     path = ref.write_checkpoint(tmp_path / "mid.h5")
+    if layout == "entries saved":
+        state = ref.state_dict()
+        del state["nlist/made_apart"]
+        state["nlist/idx"] = ref.nlist.idx[: int(ref.nlist.used[0])]
+        state["nlist/span"] = ref.nlist.span
+        old = Simulation.from_config(
+            "sedov", outdir=tmp_path / "old", overrides=over + ["time.stepping=individual"]
+        )
+        old.load_state_dict(state)
+        assert "nlist/idx" in old.state_dict()
+        path = old.write_checkpoint(tmp_path / "again.h5")
     back = Simulation.from_checkpoint(path)
     for _ in range(60):
         ref.step(ref.timestep())

@@ -195,9 +195,16 @@ class Simulation:
         if self.nlist is not None:
             # the lists as of their build, without their entries (made again on loading: half
             # a block-step checkpoint's bytes, 64^3 Sedov)
+            # (lists loaded with their entries, from an older checkpoint, that does not
+            # record how they were made: saved with them until the next build)
+            keep = getattr(self.nlist, "entries_saved", False)
             for f in dataclasses.fields(self.nlist):
-                if f.name not in ("idx", "span"):
+                if keep or f.name not in ("idx", "span", "made_apart"):
                     d[f"nlist/{f.name}"] = getattr(self.nlist, f.name)
+            if keep:
+                d["nlist/idx"] = self.nlist.idx[: int(self.nlist.used[0])]
+            else:
+                d["nlist/made_apart"] = self.nlist.made_apart
         d["box/dim"] = int(self.box.dim)
         d["box/size"] = self.box.size
         d["box/periodic"] = self.box.periodic
@@ -253,8 +260,9 @@ class Simulation:
         # (the lists of a checkpoint that lacks some of their fields, from an older lucy, are
         # made again at the next step)
         fields = {f.name for f in dataclasses.fields(nb.NeighbourList)}
-        if nl and "idx" in nl and "made_apart" not in nl:
-            nl["made_apart"] = np.zeros(len(nl["built"]), dtype=np.bool_)  # (stored entries)
+        saved = bool(nl) and "idx" in nl
+        if saved and "made_apart" not in nl:
+            nl["made_apart"] = np.zeros(len(nl["built"]), dtype=np.bool_)  # (not read)
         remake = bool(nl) and "idx" not in nl and fields - {"idx", "span"} <= nl.keys()
         if remake:
             nl["span"] = np.zeros((len(nl["radius"]), 2), dtype=np.int64)
@@ -262,6 +270,8 @@ class Simulation:
         self.nlist = nb.NeighbourList(**nl) if nl and fields <= nl.keys() else None
         if remake and self.nlist is not None:
             nb.remake(self.nlist)
+        elif saved and self.nlist is not None:
+            self.nlist.entries_saved = True
         if box:
             self.box = Box(
                 dim=int(box["dim"]), size=box["size"], periodic=box["periodic"], lo=box["lo"]
