@@ -194,17 +194,15 @@ class Simulation:
                 d[f"aux/{name}"] = arr
         if self.nlist is not None:
             # the lists as of their build, without their entries (made again on loading: half
-            # a block-step checkpoint's bytes, 64^3 Sedov)
-            # (lists loaded with their entries, from an older checkpoint, that does not
-            # record how they were made: saved with them until the next build)
-            keep = getattr(self.nlist, "entries_saved", False)
+            # a block-step checkpoint's bytes, 64^3 Sedov), but lists loaded with their entries
+            # from an older checkpoint, which does not record how they were made (until the
+            # next build)
+            saved = getattr(self.nlist, "entries_saved", False)
             for f in dataclasses.fields(self.nlist):
-                if keep or f.name not in ("idx", "span", "made_apart"):
+                if saved or f.name not in ("idx", "span"):
                     d[f"nlist/{f.name}"] = getattr(self.nlist, f.name)
-            if keep:
-                d["nlist/idx"] = self.nlist.idx[: int(self.nlist.used[0])]
-            else:
-                d["nlist/made_apart"] = self.nlist.made_apart
+            if saved:
+                d["nlist/idx"] = self.nlist.idx[: int(self.nlist.used[0])]  # (those in use)
         d["box/dim"] = int(self.box.dim)
         d["box/size"] = self.box.size
         d["box/periodic"] = self.box.periodic
@@ -251,11 +249,7 @@ class Simulation:
             aux["ddivv_eval"] = np.zeros(len(aux["divv_eval"]))
         if "t1" in aux:
             # the block-event scratch (not saved)
-            n = len(aux["t1"])
-            for name in self._EVENT_SCRATCH:
-                if name not in aux:
-                    shape = (n, 3) if name in ("dv", "dv_open") else (n,)
-                    aux[name] = np.zeros(shape, np.int64 if name == "new_len" else np.float64)
+            aux = self._event_scratch(len(aux["t1"])) | aux
         self.aux = aux
         # (the lists of a checkpoint that lacks some of their fields, from an older lucy, are
         # made again at the next step)
@@ -282,6 +276,14 @@ class Simulation:
     # -- neighbours -----------------------------------------------------------------------
     #: block-step work arrays that each event writes before it reads them: not re-sorted
     _EVENT_SCRATCH = ("dv", "dv_open", "du_imp", "du_open", "dt_cand", "new_len")
+
+    @staticmethod
+    def _event_scratch(n: int) -> dict[str, np.ndarray]:
+        """The block-event scratch of ``n`` particles (``_EVENT_SCRATCH``), zeroed."""
+        shapes = {"dv": (n, 3), "dv_open": (n, 3)}
+        out = {k: np.zeros(shapes.get(k, n)) for k in Simulation._EVENT_SCRATCH}
+        out["new_len"] = np.zeros(n, dtype=np.int64)
+        return out
 
     def _permute(self, order: np.ndarray) -> None:
         self.particles.permute(order)
@@ -648,11 +650,7 @@ class Simulation:
         A["is_active"] = np.ones(n, dtype=np.bool_)
         A["v_half"] = p.v.copy()
         A["u_half"] = p.u.copy()
-        for name in ("dv", "dv_open"):
-            A[name] = np.zeros((n, 3))
-        for name in ("du_imp", "du_open", "dt_cand"):
-            A[name] = np.zeros(n)
-        A["new_len"] = np.zeros(n, dtype=np.int64)
+        A.update(self._event_scratch(n))
         A["v_sync0"] = p.v.copy()
         A["u_sync0"] = p.u.copy()
         A["rho_eval"] = p.rho.copy()
