@@ -24,6 +24,7 @@ Everything here is O(N) per build except a sort of the (few) cell keys.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -227,12 +228,25 @@ def _counting_sort(key, nkeys):
     return order, start
 
 
-def spatial_order(x: np.ndarray, grid: Grid) -> np.ndarray:
-    """Permutation that sorts particles by cell along the Morton curve (stable within a cell)."""
+@functools.lru_cache(maxsize=4)
+def _morton_rank_of(n0: int, n1: int, n2: int) -> np.ndarray:
+    # (one array a grid shape, shared by the lists made on it; never written)
+    return _morton_rank(np.array([n0, n1, n2], dtype=np.int64))
+
+
+def morton_rank(ncell: np.ndarray) -> np.ndarray:
+    """Rank of every cell (linear id c0 + n0 (c1 + n1 c2)) along the Morton curve."""
+    return _morton_rank_of(int(ncell[0]), int(ncell[1]), int(ncell[2]))
+
+
+def spatial_order(x: np.ndarray, grid: Grid, starts: bool = False):
+    """Permutation that sorts particles by cell along the Morton curve (stable within a cell);
+    with ``starts``, (order, start of each cell's particles in that order, cell rank): what
+    ``lazy_lists`` needs of particles so sorted (``cells=``), without sorting them again."""
     cid = _cell_ids(x, grid.lo, grid.width, grid.ncell)
-    rank = _morton_rank(grid.ncell)
-    order, _ = _counting_sort(rank[cid], grid.total)
-    return order
+    rank = morton_rank(grid.ncell)
+    order, start = _counting_sort(rank[cid], grid.total)
+    return (order, start, rank) if starts else order
 
 
 @njit(cache=True, inline="always")
@@ -285,7 +299,7 @@ def cell_starts(x: np.ndarray, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
     """(start of each cell's particles in Morton rank order, cell rank) for particles that are
     already sorted by ``spatial_order``; raises AssertionError if they are not."""
     cid = _cell_ids(x, grid.lo, grid.width, grid.ncell)
-    rank = _morton_rank(grid.ncell)
+    rank = morton_rank(grid.ncell)
     key = rank[cid]
     order, start = _counting_sort(key, grid.total)
     assert np.all(order == np.arange(len(x))), "particles not in spatial order"
@@ -293,7 +307,11 @@ def cell_starts(x: np.ndarray, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build_lists(
-    x: np.ndarray, radius: np.ndarray, grid: Grid, reuse: list[np.ndarray] | None = None
+    x: np.ndarray,
+    radius: np.ndarray,
+    grid: Grid,
+    reuse: list[np.ndarray] | None = None,
+    cells: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> NeighbourList:
     """Every neighbour list of particles sorted by ``spatial_order(x, grid)``: the list of a
     holds every b with r_ab < max(R_a, R_b). The lists keep ``radius`` (not a copy). Any grid
@@ -301,7 +319,7 @@ def build_lists(
     holding the entries of old lists (no longer read), whose memory the new lists take when it
     suffices; the array is popped from it, so that the caller holds no reference (it is freed
     before a larger one is made: the peak memory holds one set of lists)."""
-    nl = lazy_lists(x, radius, grid, reuse=reuse)
+    nl = lazy_lists(x, radius, grid, reuse=reuse, cells=cells)
     ensure_built(nl)
     return nl
 
@@ -312,11 +330,14 @@ def lazy_lists(
     grid: Grid,
     capacity: int = 0,
     reuse: list[np.ndarray] | None = None,
+    cells: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> NeighbourList:
     """Lists of particles sorted by ``spatial_order(x, grid)``, none made yet: each is made by
     ``ensure_built`` when first needed, from the positions and radii given here (room for
     ``capacity`` entries; ``reuse``: as for ``build_lists``, taken when it holds that many:
-    fresh memory costs a page fault every 4 KiB on first touch, ~0.8 ms/MB measured here).
+    fresh memory costs a page fault every 4 KiB on first touch, ~0.8 ms/MB measured here;
+    ``cells``: (start, rank) from ``spatial_order(x_unsorted, grid, starts=True)``, else
+    found again).
 
     The particles whose radius exceeds a cell ("big": a hot bubble's, or the outskirts') are
     searched each from its own position over the cells its sphere meets (``_search_big``, when
@@ -326,7 +347,9 @@ def lazy_lists(
     1.3x; the search and its transposition cost ~0.03 s there, so that a build of a few lists
     makes them as if no particle were big)."""
     n = len(x)
-    start, rank = cell_starts(x, grid)
+    # (``cells``: the cell starts and ranks that ``spatial_order(..., starts=True)`` gave
+    # before the particles were put in that order)
+    start, rank = cell_starts(x, grid) if cells is None else cells
     used = [float(grid.width[k]) for k in range(3) if grid.ncell[k] > 1]
     width = min(used) if used else math.inf
     big = radius > BIG_RADIUS * width

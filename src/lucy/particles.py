@@ -243,21 +243,63 @@ def _vec(a, n: int) -> np.ndarray:
 _BLOCK = 128
 
 
+@njit(cache=True, inline="always")
+def _one_block(m, v, u, ib, out):
+    # block ib of _BLOCK particles: (sum m v^2 / 2, sum m u, sum m v_x, sum m v_y, sum m v_z)
+    for k in range(5):
+        out[ib, k] = 0.0
+    for a in range(ib * _BLOCK, min(m.shape[0], (ib + 1) * _BLOCK)):
+        ma = m[a]
+        out[ib, 0] += 0.5 * ma * (v[a, 0] * v[a, 0] + v[a, 1] * v[a, 1] + v[a, 2] * v[a, 2])
+        out[ib, 1] += ma * u[a]
+        out[ib, 2] += ma * v[a, 0]
+        out[ib, 3] += ma * v[a, 1]
+        out[ib, 4] += ma * v[a, 2]
+
+
 @njit(cache=True, parallel=True)
 def _block_sums(m, v, u):
-    # per block of _BLOCK particles: (sum m v^2 / 2, sum m u, sum m v_x, sum m v_y, sum m v_z)
-    n = m.shape[0]
-    nb = (n + _BLOCK - 1) // _BLOCK
-    out = np.zeros((nb, 5))
+    nb = (m.shape[0] + _BLOCK - 1) // _BLOCK
+    out = np.empty((nb, 5))
     for ib in prange(nb):
-        for a in range(ib * _BLOCK, min(n, (ib + 1) * _BLOCK)):
-            ma = m[a]
-            out[ib, 0] += 0.5 * ma * (v[a, 0] * v[a, 0] + v[a, 1] * v[a, 1] + v[a, 2] * v[a, 2])
-            out[ib, 1] += ma * u[a]
-            out[ib, 2] += ma * v[a, 0]
-            out[ib, 3] += ma * v[a, 1]
-            out[ib, 4] += ma * v[a, 2]
+        _one_block(m, v, u, ib, out)
     return out
+
+
+@njit(cache=True)
+def mark_blocks(rows, dirty):
+    """dirty[b] = True for the blocks (of ``BlockTotals``) that hold the particles ``rows``."""
+    for i in range(rows.shape[0]):
+        dirty[rows[i] // _BLOCK] = True
+
+
+@njit(cache=True, parallel=True)
+def _update_blocks(m, v, u, dirty, out):
+    for ib in prange(dirty.shape[0]):
+        if dirty[ib]:
+            _one_block(m, v, u, ib, out)
+            dirty[ib] = False
+
+
+class BlockTotals:
+    """``Particles.totals`` kept up to date by summing again only the blocks of particles whose
+    v or u changed (``mark_blocks`` on ``dirty``): the same block sums, so the same totals, as
+    a pass over every particle (a block-step event changes few of them). Bound to the arrays
+    ``m``, ``v``, ``u`` it was made from (``bound_to``)."""
+
+    def __init__(self, m: np.ndarray, v: np.ndarray, u: np.ndarray) -> None:
+        self.arrays = (m, v, u)
+        self.blocks = _block_sums(m, v, u)
+        self.dirty = np.zeros(len(self.blocks), dtype=np.bool_)
+
+    def bound_to(self, m: np.ndarray, v: np.ndarray, u: np.ndarray) -> bool:
+        a = self.arrays
+        return a[0] is m and a[1] is v and a[2] is u
+
+    def totals(self) -> np.ndarray:
+        """(kinetic energy, thermal energy, px, py, pz), as ``Particles.totals``."""
+        _update_blocks(*self.arrays, self.dirty, self.blocks)
+        return self.blocks.sum(axis=0)
 
 
 def _sums(m: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:

@@ -28,7 +28,7 @@ from .errors import HealthError, InputError, Interrupted, OutputError
 from .hydro import density as dens
 from .hydro import forces as frc
 from .hydro.viscosity import balsara_factors, cullen_dehnen, morris_monaghan
-from .particles import Particles, permuted, row_stats, rows_stats
+from .particles import BlockTotals, Particles, mark_blocks, permuted, row_stats, rows_stats
 from .physics import SWITCH_CD, SWITCH_MM, SWITCH_NONE, Physics
 
 ENERGY_HEADER = ["time", "step", "dt", "e_kin", "e_therm", "e_total", "px", "py", "pz"]
@@ -95,6 +95,9 @@ class Simulation:
         # (lists, drifts, max drift, rows whose h changed since the check) of this block event
         self._known_drifts: tuple | None = None
         self._initialised = False
+        self._equal_m: tuple[np.ndarray, bool] | None = None  # (m, all equal), see _equal_masses
+        self._t_next: int | None = None  # block steps: the next event's tick, once found
+        self._block_totals: BlockTotals | None = None  # see _run_energies
         p = particles
         ph = self.physics
         if not np.any(p.alpha):
@@ -251,6 +254,7 @@ class Simulation:
             # the block-event scratch (not saved)
             aux = self._event_scratch(len(aux["t1"])) | aux
         self.aux = aux
+        self._t_next = None
         # (the lists of a checkpoint that lacks some of their fields, from an older lucy, are
         # made again at the next step)
         fields = {f.name for f in dataclasses.fields(nb.NeighbourList)}
@@ -322,7 +326,7 @@ class Simulation:
         # 26 neighbours (measured on a 64^3 box: 0.40 s a build against 0.64 s with cells of
         # 0.75 the median radius)
         grid = nb.make_grid(p.x, self.box, 1.02 * float(np.quantile(radius, 0.95)))
-        order = nb.spatial_order(p.x, grid)
+        order, start, rank = nb.spatial_order(p.x, grid, starts=True)
         self._permute(order)
         radius = radius[order]
         # with block steps, unless every particle is active, the lists are made lazily: those
@@ -342,9 +346,9 @@ class Simulation:
         else:
             self._pack = None
         if lazy:
-            self.nlist = nb.lazy_lists(p.x, radius, grid, capacity, reuse=reuse)
+            self.nlist = nb.lazy_lists(p.x, radius, grid, capacity, reuse, (start, rank))
         else:
-            self.nlist = nb.build_lists(p.x, radius, grid, reuse=reuse)
+            self.nlist = nb.build_lists(p.x, radius, grid, reuse, (start, rank))
         del reuse
         self.n_rebuilds += 1
 
@@ -371,7 +375,10 @@ class Simulation:
             del d
         # no reference to the old lists is left here: the build frees them first
         self.rebuild_neighbours()
-        return self._drifts()
+        # (every particle at its position of the build: no drift yet)
+        d = self._buffer("drift", self.particles.n, np.float64)
+        d.fill(0.0)
+        return d, 0.0
 
     def _checked_drifts(self) -> tuple[np.ndarray, float, bool]:
         """(drifts, the largest, whether the lists are valid) of the current lists."""
@@ -440,6 +447,7 @@ class Simulation:
                 full,
                 nl.max_length,
                 (1.0 + ph.skin) ** ph.dim > dens.COMPACT_ABOVE,
+                self._equal_masses(),
             )
             need = act[self._flag[act] == dens.NEED_LIST]
             if not len(need):
@@ -457,6 +465,15 @@ class Simulation:
                 f"h-rho iteration did not converge for particle "
                 f"{int(p.ids[i])} at t = {self.time:.6g} (h = {p.h[i]:.4g})"
             )
+
+    def _equal_masses(self) -> bool:
+        """Whether every particle has the same mass (``dens.equal_masses``), found once for
+        each mass array (the masses do not change during a run; a re-sort makes a new one)."""
+        m = self.particles.m
+        known = self._equal_m
+        if known is None or known[0] is not m:
+            known = self._equal_m = (m, bool(dens.equal_masses(m)))
+        return known[1]
 
     def compute_derivatives(self, t_eval: float | None = None) -> None:
         """All time derivatives of the active particles from the current state, evaluated at
@@ -592,7 +609,7 @@ class Simulation:
         Individual: the time to the next block-timestep event."""
         if self.individual:
             self.initialise()
-            return (int(self.aux["t1"].min()) - self._t_now) * self._tick
+            return (self._next_event() - self._t_now) * self._tick
         ph = self.physics
         p = self.particles
         dt_a = np.empty(p.n)
@@ -715,6 +732,11 @@ class Simulation:
         ts.signal_speed(active, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
         ts.criteria(active, p.h, p.vsig, p.a, ph.courant, ph.c_force, A["dt_cand"])
         lim = float(2**self.config.time.limiter_bins) if self.config.time.limiter_bins else 0.0
+        # (a floor that lets most active particles skip the limiter's loop: a pass over every
+        # particle, worth it when many are active; 0 makes every one run it, the same steps)
+        floor = 0.0
+        if lim > 0.0 and 64 * len(active) >= p.n:
+            floor = ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick)
         ts.assign_steps(
             active,
             A["is_active"].view(np.uint8),
@@ -729,9 +751,10 @@ class Simulation:
             near.view(np.uint32),
             nn,
             A["new_len"],
-            ts.shortest_step(A["is_active"], A["dt_cand"], A["t0"], A["t1"], self._tick),
+            floor,
         )
         A["t1"][active] = t_now + A["new_len"][active]
+        self._t_next = None  # (and wake_up below)
         # the records of each active particle's inactive pairs, and room for one more
         rec_off = np.zeros(len(active) + 1, dtype=np.int64)
         np.cumsum(cnt + 1, out=rec_off[1:])
@@ -883,13 +906,20 @@ class Simulation:
         else:
             self.box.drift(p.x, A["v_half"], dt)
 
+    def _next_event(self) -> int:
+        """The tick of the next block event (the earliest step end; found once an event)."""
+        if self._t_next is None:
+            self._t_next = int(self.aux["t1"].min())
+        return self._t_next
+
     def _block_event(self) -> None:
         """Advance to the next block event: drift everyone, then density, forces and impulses
         for the particles whose step ends now and their neighbours."""
         ph = self.physics
         p = self.particles
         A = self.aux
-        t_next = np.int64(A["t1"].min())
+        t_next = np.int64(self._next_event())
+        self._t_next = None  # (the steps change below)
         self._drift_block((t_next - self._t_now) * self._tick)
         self._t_now = int(t_next)
         self.time = float(t_next) * self._tick
@@ -924,18 +954,25 @@ class Simulation:
             )
             self._predict_block(touched, elapsed)
         act = self.active
-        A["rho_eval"][act] = p.rho[act]
-        A["h_eval"][act] = p.h[act]
-        # d(div v)/dt between this evaluation and the last (for the next prediction)
-        el = elapsed[act]
-        has = el > 0.0
-        A["ddivv_eval"][act] = np.where(
-            has, (p.divv[act] - A["divv_eval"][act]) / np.where(has, el, 1.0), 0.0
+        # rho, h, div v and d(div v)/dt between this evaluation and the last (for the next
+        # prediction)
+        ts.record_evaluation(
+            act,
+            p.rho,
+            p.h,
+            p.divv,
+            elapsed,
+            A["rho_eval"],
+            A["h_eval"],
+            A["divv_eval"],
+            A["ddivv_eval"],
         )
-        A["divv_eval"][act] = p.divv[act]
         # pressure of the inactive neighbours from their predicted u
         eos_mod.eos(touched, p.rho, p.u, p.P, p.cs, ph.eos_kind, ph.gamma, ph.c_iso)
         self._block_kicks(act, touched)
+        bt = self._block_totals
+        if bt is not None and bt.bound_to(p.m, p.v, p.u):
+            mark_blocks(self._work, bt.dirty)  # (the rows whose v, u this event changed)
 
     def _scalars(self) -> list[tuple[str, str]]:
         """(state, derivative) names of the evolved per-particle scalars."""
@@ -1000,8 +1037,22 @@ class Simulation:
 
     # -- diagnostics ----------------------------------------------------------------------
     def energies(self) -> dict[str, float]:
+        return self._energy_dict(self.particles.totals())
+
+    def _run_energies(self) -> dict[str, float]:
+        """``energies()``, with block steps summed again only where the events changed v or u
+        since the last call (``BlockTotals``: the same sums)."""
         p = self.particles
-        ek, et, *mom = p.totals()
+        if not self.individual:
+            return self.energies()
+        bt = self._block_totals
+        if bt is None or not bt.bound_to(p.m, p.v, p.u):
+            bt = self._block_totals = BlockTotals(p.m, p.v, p.u)
+        return self._energy_dict(bt.totals())
+
+    @staticmethod
+    def _energy_dict(totals: np.ndarray) -> dict[str, float]:
+        ek, et, *mom = totals
         return {
             "e_kin": float(ek),
             "e_therm": float(et),
@@ -1241,6 +1292,9 @@ class Simulation:
         t_end = self.config.time.t_end
         ocfg = self.config.output
         wall0 = _time.perf_counter()
+        # (found again: the masses, velocities may have been set since)
+        self._equal_m = None
+        self._block_totals = None
         self._prepare_outdir()
         resumed = self._resumed_from is not None
         snaps: list[Path] = []
@@ -1298,7 +1352,7 @@ class Simulation:
                             self.check_health()
                         if self.step_count % every == 0 or land:
                             with _writing(energy_path):
-                                log.write(self._energy_row(dt, self.energies()))
+                                log.write(self._energy_row(dt, self._run_energies()))
                         ck = sig.signum is not None
                         if land:
                             self.next_output += 1

@@ -280,6 +280,19 @@ def drift_state(work, rho_eval, h_eval, divv_eval, ddivv_eval, elapsed, dim, rho
 
 
 @njit(cache=True, parallel=True)
+def record_evaluation(active, rho, h, divv, elapsed, rho_eval, h_eval, divv_eval, ddivv_eval):
+    """The state of ``drift_state``'s prediction at the active particles' evaluation: rho, h,
+    div v, and d(div v)/dt from the last evaluation (``elapsed`` ago; 0 at the first)."""
+    for ia in prange(active.shape[0]):
+        a = active[ia]
+        rho_eval[a] = rho[a]
+        h_eval[a] = h[a]
+        el = elapsed[a]
+        ddivv_eval[a] = (divv[a] - divv_eval[a]) / el if el > 0.0 else 0.0
+        divv_eval[a] = divv[a]
+
+
+@njit(cache=True, parallel=True)
 def axpy(out, x, c, y):
     """out = x + c y elementwise over flat (contiguous) arrays; no temporaries (out may be x)."""
     for i in prange(out.shape[0]):

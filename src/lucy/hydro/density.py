@@ -327,6 +327,7 @@ def density(
     full,
     maxlen,
     compacted: bool = False,
+    equal_m: bool | None = None,
 ) -> None:
     """Density, Omega, div v, curl v and drho/dt of the particles in ``active``.
 
@@ -347,9 +348,12 @@ def density(
     h_a would have to exceed it, NOT_CONVERGED when the iteration failed, OK otherwise.
     ``compacted``: sum the pairs within the support only (see COMPACT_ABOVE), else every
     entry of the lists (the same sums, to round-off). Equal masses (``equal_masses``) are not
-    read per neighbour (the same sums).
+    read per neighbour (the same sums); ``equal_m``: whether they are, when known (a pass
+    over ``m`` otherwise).
     """
-    _density_compiled(int(kid), int(mode), bool(full), bool(compacted), bool(equal_masses(m)))(
+    if equal_m is None:
+        equal_m = equal_masses(m)
+    _density_compiled(int(kid), int(mode), bool(full), bool(compacted), bool(equal_m))(
         active,
         x,
         v,
