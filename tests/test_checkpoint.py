@@ -12,6 +12,7 @@ import h5py
 import numpy as np
 import pytest
 
+from lucy import simulation
 from lucy.cli import main
 from lucy.io.checkpoint import (
     CheckpointError,
@@ -216,8 +217,10 @@ def test_state_dict_round_trip_is_complete(tmp_path):
 def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path, layout):
     """A Sedov blast with block steps, saved at a step where its lazy lists were made both
     ways (some with the big particles of the hot bubble searched apart, some not: the order
-    of a list near a big one differs), loaded (the lists made again from their build's
-    positions and radii) and run on: every array bitwise as in the uninterrupted run. So too
+    of a list near a big one differs), and made with the particles not re-sorted for their
+    build (``NeighbourList.order``), loaded (the lists made again from their build's
+    positions and radii) and run on, across builds with and without a re-sort: every array
+    bitwise as in the uninterrupted run. So too
     from the layout of older checkpoints (the lists' entries saved, not how they were made),
     loaded and saved again (the entries kept until the next build)."""
     over = ["initial_conditions.n=24", "time.t_end=0.05", "output.dt=0.05"]
@@ -228,10 +231,11 @@ def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path, layout):
     for _ in range(400):
         ref.step(ref.timestep())
         apart = ref.nlist.made_apart[ref.nlist.built]
-        if apart.any() and not apart.all():
+        if apart.any() and not apart.all() and len(ref.nlist.order):
             break
-    assert apart.any() and not apart.all()
+    assert apart.any() and not apart.all() and len(ref.nlist.order)
     path = ref.write_checkpoint(tmp_path / "mid.h5")
+    builds = ref.n_rebuilds
     if layout == "entries saved":
         state = ref.state_dict()
         del state["nlist/made_apart"]
@@ -248,6 +252,7 @@ def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path, layout):
         ref.step(ref.timestep())
         back.step(back.timestep())
     assert back.time == ref.time and back.n_rebuilds == ref.n_rebuilds
+    assert ref.n_rebuilds - builds >= simulation.SORT_EVERY  # (a re-sort among them)
     for name in ("x", "v", "u", "h", "rho", "ids"):
         assert np.array_equal(getattr(back.particles, name), getattr(ref.particles, name)), name
 

@@ -13,7 +13,8 @@ from lucy.box import Box
 
 def _check(x, radius, box, cell_factor=1.0):
     grid = nb.make_grid(x, box, cell_factor * float(np.median(radius)))
-    order = nb.spatial_order(x, grid)
+    x_in, radius_in = x, radius
+    order, start, rank = nb.spatial_order(x, grid, starts=True)
     x = x[order]
     radius = radius[order]
     nl = nb.build_lists(x, radius, grid)
@@ -24,18 +25,26 @@ def _check(x, radius, box, cell_factor=1.0):
     # lazy lists, made in three batches, equal the full build's: a few first (made as if no
     # particle were big), then a random half (the big ones apart), then the rest
     rng = np.random.default_rng(len(x))
+    # and so do the lists of the particles as they were (not sorted: made in the cells' order
+    # given as ``order``), in the same batches: entry for entry, the particles mapped
     nl_l = nb.lazy_lists(x, radius, grid, capacity=10)
-    order = rng.permutation(len(x))
-    few = order[: len(x) // (2 * nb.SEPARATE_LISTS)]
+    nl_u = nb.lazy_lists(x_in, radius_in, grid, capacity=10, cells=(start, rank), order=order)
+    assert np.array_equal(nl_u.cell_start, nl_l.cell_start)
+    batches = rng.permutation(len(x))
+    few = batches[: len(x) // (2 * nb.SEPARATE_LISTS)]
     assert nb.ensure_built(nl_l, few) == len(few)  # those lists only
     assert not nl_l.big_ready[0]
-    half = order[: len(x) // 2]
+    half = batches[: len(x) // 2]
     assert nb.ensure_built(nl_l, half) == len(half) - len(few)
     assert nl_l.big_ready[0] == (len(nl_l.big_rows) > 0)
     nb.ensure_built(nl_l, np.arange(len(x)))
     assert nb.ensure_built(nl_l, np.arange(len(x))) == 0  # nothing left to make
+    for part in (few, half, np.arange(len(x))):
+        nb.ensure_built(nl_u, order[part])
+    assert nl_u.big_ready[0] == nl_l.big_ready[0]
     for a in range(len(x)):
         assert np.array_equal(np.sort(nl_l.neighbours_of(a)), ref[a]), a
+        assert np.array_equal(nl_u.neighbours_of(order[a]), order[nl_l.neighbours_of(a)]), a
     return nl
 
 

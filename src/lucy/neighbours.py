@@ -96,6 +96,21 @@ class NeighbourList:
     big_idx: np.ndarray  # int32
     cov_start: np.ndarray  # (N + 1,) int32: the big C whose search found a in cov_idx[...]
     cov_idx: np.ndarray  # int32
+    # the particle at each place of the cells' order (cell_start counts places), when the
+    # particles were not put in that order for the build (empty: they were, place = index)
+    order: np.ndarray  # (N,) int64, or (0,)
+
+    def sorted_geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x0, radius, big_rank) in the cells' order (``order``): those the cells' search reads
+        by place (the arrays themselves when the particles are in that order; made once)."""
+        if len(self.order) == 0:
+            return self.x0, self.radius, self.big_rank
+        geo = getattr(self, "_sorted", None)
+        if geo is None:
+            o = self.order
+            bigs = self.big_rank[o] if len(self.big_rank) else self.big_rank
+            geo = self._sorted = (self.x0[o], self.radius[o], bigs)
+        return geo
 
     @property
     def n(self) -> int:
@@ -331,8 +346,10 @@ def lazy_lists(
     capacity: int = 0,
     reuse: list[np.ndarray] | None = None,
     cells: tuple[np.ndarray, np.ndarray] | None = None,
+    order: np.ndarray | None = None,
 ) -> NeighbourList:
-    """Lists of particles sorted by ``spatial_order(x, grid)``, none made yet: each is made by
+    """Lists of particles sorted by ``spatial_order(x, grid)`` (or in any order, given that
+    permutation as ``order``, with ``cells``), none made yet: each is made by
     ``ensure_built`` when first needed, from the positions and radii given here (room for
     ``capacity`` entries; ``reuse``: as for ``build_lists``, taken when it holds that many:
     fresh memory costs a page fault every 4 KiB on first touch, ~0.8 ms/MB measured here;
@@ -350,10 +367,19 @@ def lazy_lists(
     # (``cells``: the cell starts and ranks that ``spatial_order(..., starts=True)`` gave
     # before the particles were put in that order)
     start, rank = cell_starts(x, grid) if cells is None else cells
+    if order is None:
+        order = np.zeros(0, dtype=np.int64)
+    elif cells is None:
+        raise ValueError("lazy_lists: an order needs its cells (spatial_order(..., starts=True))")
+    by_place = (lambda arr: arr[order]) if len(order) else (lambda arr: arr)
     used = [float(grid.width[k]) for k in range(3) if grid.ncell[k] > 1]
     width = min(used) if used else math.inf
     big = radius > BIG_RADIUS * width
-    big_rows = np.flatnonzero(big).astype(np.int64)
+    # (in the cells' order: the lists' entries then come in the same order as if the
+    # particles were sorted)
+    big_rows = np.flatnonzero(by_place(big)).astype(np.int64)
+    if len(order):
+        big_rows = order[big_rows]
     if 1024 * len(big_rows) < n or not (n and radius.max() > 2.0 * width):
         # too few, or none more than two cells wide (a smooth flow's largest radii): then the
         # cells' cubes grow by one cell at most, and no particle counts as big (the lists need
@@ -363,11 +389,12 @@ def lazy_lists(
     big_rank[big_rows] = np.arange(len(big_rows), dtype=INDEX)
     # the cells' radii with the big particles (for a few lists, made as if none were big:
     # then the big ones' own search, ``_search_big``, is not worth its cost) and without them
-    rmax_all = _cell_rmax(radius, start, rank)
+    rs = by_place(radius)
+    rmax_all = _cell_rmax(rs, start, rank)
     reach_all = _cell_reach(rmax_all, grid.width, grid.ncell, grid.period)
     rmax, reach = rmax_all, reach_all
     if len(big_rows):
-        rmax = _cell_rmax(np.where(big, 0.0, radius), start, rank)
+        rmax = _cell_rmax(np.where(by_place(big), 0.0, rs), start, rank)
         reach = _cell_reach(rmax, grid.width, grid.ncell, grid.period)
     idx = reuse.pop() if reuse else None
     if idx is None or idx.dtype != INDEX or len(idx) < max(capacity, 64):
@@ -398,15 +425,19 @@ def lazy_lists(
         big_idx=np.zeros(0, dtype=INDEX),
         cov_start=np.zeros(0, dtype=INDEX),
         cov_idx=np.zeros(0, dtype=INDEX),
+        order=order,
     )
+    if len(order):
+        nl._sorted = (x[order], rs, big_rank[order] if len(big_rank) else big_rank)
     return nl
 
 
 def _search_big(nl: NeighbourList) -> None:
     """The big particles' own searches and their transposition (``big_start``, ``big_idx``,
     ``cov_start``, ``cov_idx``), as of the build."""
-    args = (nl.big_rows, nl.x0, nl.radius, nl.big_rank, nl.grid_lo, nl.grid_width, nl.grid_ncell)
-    args = args + (nl.period, nl.cell_start, nl.cell_rank)
+    xs, rs, bigs = nl.sorted_geometry()
+    args = (nl.big_rows, nl.x0, nl.radius, xs, rs, bigs, nl.order, nl.grid_lo, nl.grid_width)
+    args = args + (nl.grid_ncell, nl.period, nl.cell_start, nl.cell_rank)
     big_start = np.zeros(len(nl.big_rows) + 1, dtype=np.int64)
     no_idx = np.zeros(1, dtype=INDEX)
     # the mask words of each search (its hits kept as bits between the counting and filling
@@ -426,9 +457,16 @@ def _search_big(nl: NeighbourList) -> None:
 
 
 @njit(cache=True, inline="always")
-def _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R):
-    # whether big B's search (centre y, shifted to b's image) finds b: r < R_B, and b small
-    # or a big one "smaller" than B. Branch-free, so that the loop vectorises.
+def _place(order, k):
+    # the particle at place k of the cells' order (``NeighbourList.order``; empty: k)
+    return order[k] if order.shape[0] else k
+
+
+@njit(cache=True, inline="always")
+def _found(x0, b, pb, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R):
+    # whether big B's search (centre y, shifted to b's image) finds b (at place b of the cells'
+    # order: x0, radius, big_rank by place; pb the particle): r < R_B, and b small or a big
+    # one "smaller" than B. Branch-free, so that the loop vectorises.
     dx = x0[b, 0] - y0
     dx -= L0 * np.rint(dx * iL0)
     dy = x0[b, 1] - y1
@@ -436,7 +474,7 @@ def _found(x0, b, y0, y1, y2, L0, L1, L2, iL0, iL1, iL2, radius, big_rank, B, R)
     dz = x0[b, 2] - y2
     dz -= L2 * np.rint(dz * iL2)
     kb = radius[b] if big_rank[b] >= 0 else -1.0
-    return (dx * dx + dy * dy + dz * dz < R * R) & ((kb < R) | ((kb == R) & (b <= B)))
+    return (dx * dx + dy * dy + dz * dz < R * R) & ((kb < R) | ((kb == R) & (pb <= B)))
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -444,7 +482,10 @@ def _big_search(
     rows,
     x0,
     radius,
-    big_rank,
+    xs,
+    rs,
+    bigs,
+    order,
     lo,
     width,
     ncell,
@@ -464,7 +505,8 @@ def _big_search(
     # cell's candidates), each cell with its periodic shift. Modes: CANDIDATES: woff[i + 1] =
     # the mask words of B's cells (ceil(cell size / 32) each); COUNT_MASK: the hits as bits of
     # those words (from mask[woff[i]]) and their number to start[i + 1]; FILL_MASK: the
-    # entries to out[start[i]:] from the bits.
+    # entries to out[start[i]:] from the bits. x0, radius by particle; xs, rs, bigs (x0, R,
+    # big_rank) by place of the cells' order (``order``, empty: the same).
     n0 = ncell[0]
     n1 = ncell[1]
     n2 = ncell[2]
@@ -521,9 +563,11 @@ def _big_search(
                         for w in range(nw):
                             word = 0.0
                             for t in range(min(32, cell_start[c + 1] - b0 - 32 * w)):
+                                b = b0 + 32 * w + t
                                 ok = _found(
-                                    x0,
-                                    b0 + 32 * w + t,
+                                    xs,
+                                    b,
+                                    _place(order, b),
                                     y0,
                                     y1,
                                     y2,
@@ -533,8 +577,8 @@ def _big_search(
                                     iL0,
                                     iL1,
                                     iL2,
-                                    radius,
-                                    big_rank,
+                                    rs,
+                                    bigs,
                                     B,
                                     R,
                                 )
@@ -547,7 +591,7 @@ def _big_search(
                         for w in range(nw):
                             bits = np.uint64(mask[wk + w])
                             while bits:
-                                out[pos + k] = b0 + 32 * w + trailing_zeros(bits)
+                                out[pos + k] = _place(order, b0 + 32 * w + trailing_zeros(bits))
                                 k += 1
                                 bits &= bits - np.uint64(1)
                     wk += nw
@@ -633,6 +677,8 @@ def ensure_built(
         )
         del need
         members = _members(cells, nl.cell_start)
+        if len(nl.order):
+            members = nl.order[members]  # (the particles at those places)
         members = members[want[members]]  # in cell order
         nmem = len(members)
     lin_of_rank = np.empty_like(nl.cell_rank)
@@ -645,10 +691,11 @@ def ensure_built(
     separate = len(nl.big_rows) > 0 and separate
     if separate and not nl.big_ready[0]:
         _search_big(nl)
+    xs, rs, bigs = nl.sorted_geometry()
     args = (
         cells,
-        nl.x0,
-        nl.radius,
+        xs,
+        rs,
         nl.grid_lo,
         nl.grid_width,
         nl.grid_ncell,
@@ -658,7 +705,7 @@ def ensure_built(
         nl.cell_rank,
         nl.cell_reach if separate else nl.cell_reach_all,
         nl.cell_rmax if separate else nl.cell_rmax_all,
-        nl.big_rank,
+        bigs,
         separate,
         want,
     )
@@ -672,15 +719,14 @@ def ensure_built(
         # cell first: a list's bits are one per candidate of its cell)
         ncand = np.zeros(len(cells), dtype=np.int64)
         nlist = np.zeros(len(cells), dtype=INDEX)
-        _lazy_cells(*args, nlist, nl.span, no_idx, CANDIDATES, ncand, moff, mask)
+        _lazy_cells(*args, nlist, nl.span, no_idx, CANDIDATES, ncand, moff, mask, nl.order)
         np.cumsum(nlist * ((ncand + 31) >> 5), out=moff[1:])
         if 4 * moff[-1] <= MASK_BYTES * nl.n:
             mask = np.empty(int(moff[-1]), dtype=np.uint32)
         del ncand, nlist
     masked = len(mask) > 0
-    _lazy_cells(
-        *args, counts, nl.span, no_idx, COUNT_MASK if masked else COUNT, no_cand, moff, mask
-    )
+    mode = COUNT_MASK if masked else COUNT
+    _lazy_cells(*args, counts, nl.span, no_idx, mode, no_cand, moff, mask, nl.order)
     if separate:
         big = (
             members,
@@ -714,7 +760,8 @@ def ensure_built(
             grown[:start] = nl.idx[:start]
             nl.idx = grown
     fill = FILL_MASK if masked else FILL
-    _lazy_cells(*args, np.zeros(1, dtype=INDEX), nl.span, nl.idx, fill, no_cand, moff, mask)
+    no_counts = np.zeros(1, dtype=INDEX)
+    _lazy_cells(*args, no_counts, nl.span, nl.idx, fill, no_cand, moff, mask, nl.order)
     if separate:
         _big_pairs(*big, counts, nl.span, nl.idx, True)
     if full:
@@ -856,7 +903,10 @@ def _lazy_cells(
     ncand,
     moff,
     mask,
+    order,
 ):
+    # (x0, radius, big_rank by place of the cells' order, ``order``: the particle at each
+    # place, empty when the same; want, counts, span and the entries by particle)
     # For every small particle a (big_rank[a] < 0; with ``separate`` false every particle
     # counts as small) with want[a] of the cells ``cells`` (Morton ranks): counts[a] = #small b
     # with |x0_a - x0_b| < max(R_a, R_b) (mode COUNT); FILL: write them to out[span[a, 0]:].
@@ -945,7 +995,7 @@ def _lazy_cells(
                                         cy[nc] = by
                                         cz[nc] = bz
                                         cr2[nc] = rb2
-                                    cid[nc] = b
+                                    cid[nc] = _place(order, b)
                                 nc += 1
                             continue
                         for b in range(b0, b1):
@@ -957,7 +1007,7 @@ def _lazy_cells(
                                     cy[nc] = x0[b, 1] + s1
                                     cz[nc] = x0[b, 2] + s2
                                     cr2[nc] = radius[b] * radius[b]
-                                cid[nc] = b
+                                cid[nc] = _place(order, b)
                             nc += 1
             if sweep == 0:
                 # (the filling from bits needs the candidates' ids only)
@@ -971,7 +1021,7 @@ def _lazy_cells(
             ncand[ic] = nc
             m = 0
             for a in range(s, e):
-                m += 1 if want[a] and not (separate and big_rank[a] >= 0) else 0
+                m += 1 if want[_place(order, a)] and not (separate and big_rank[a] >= 0) else 0
             counts[ic] = m
             continue
         words = (nc + 31) >> 5
@@ -979,13 +1029,14 @@ def _lazy_cells(
         wrap = L0 != 0.0 or L1 != 0.0 or L2 != 0.0
         slot = 0
         for a in range(s, e):
-            if not want[a] or (separate and big_rank[a] >= 0):
+            pa = _place(order, a)
+            if not want[pa] or (separate and big_rank[a] >= 0):
                 continue
             base = moff[ic] + slot * words
             slot += 1
             if mode == FILL_MASK:
                 # the hits from their bits, in candidate order
-                pos = span[a, 0]
+                pos = span[pa, 0]
                 k = 0
                 for w in range(words):
                     bits = np.uint64(mask[base + w])
@@ -1014,7 +1065,7 @@ def _lazy_cells(
                             xa0, xa1, xa2, cx, cy, cz, j, L0, L1, L2, iL0, iL1, iL2, False
                         )
                         fk += 1.0 if rr2 < max(ra2, cr2[j]) else 0.0
-                counts[a] = int(fk)
+                counts[pa] = int(fk)
             else:
                 # COUNT_MASK: the hits as bits of 32-bit words, a word's bits the exact float
                 # sum of 2^t over its hits (a loop that vectorises, as the count's), stored;
@@ -1023,7 +1074,7 @@ def _lazy_cells(
                 # each word's hits written as it is made, 0.30 s with every candidate's r^2 to
                 # scratch and a branch-free compaction of them all)
                 fk = 0.0
-                pos = span[a, 0]
+                pos = span[pa, 0]
                 for w in range(words):
                     j0 = 32 * w
                     # (the wrap a constant in each call: two copies of the loop)
@@ -1073,7 +1124,7 @@ def _lazy_cells(
                     else:
                         wb[w] = np.uint32(word)
                 if mode == COUNT_MASK:
-                    counts[a] = int(fk)
+                    counts[pa] = int(fk)
                     continue
                 for w in range(words):
                     bits = np.uint64(wb[w])

@@ -31,6 +31,9 @@ from .hydro.viscosity import balsara_factors, cullen_dehnen, morris_monaghan
 from .particles import BlockTotals, Particles, mark_blocks, permuted, row_stats, rows_stats
 from .physics import SWITCH_CD, SWITCH_MM, SWITCH_NONE, Physics
 
+#: block steps: the particles are re-sorted at every this many lazy list builds (and at every
+#: full one), their lists made in between in the cells' order as it is (``nb.lazy_lists``)
+SORT_EVERY = 4
 ENERGY_HEADER = ["time", "step", "dt", "e_kin", "e_therm", "e_total", "px", "py", "pz"]
 
 
@@ -67,6 +70,7 @@ class Simulation:
         "_kmax",
         "n_woken",
         "particle_updates",
+        "_unsorted_builds",
     )
     #: particle arrays that may hold NaN/inf by design (skipped by the NaN check of
     #: :meth:`check_health`)
@@ -96,6 +100,7 @@ class Simulation:
         self._known_drifts: tuple | None = None
         self._initialised = False
         self._equal_m: tuple[np.ndarray, bool] | None = None  # (m, all equal), see _equal_masses
+        self._unsorted_builds = 0  # lazy list builds since the particles were last re-sorted
         self._t_next: int | None = None  # block steps: the next event's tick, once found
         self._block_totals: BlockTotals | None = None  # see _run_energies
         p = particles
@@ -261,6 +266,8 @@ class Simulation:
         saved = bool(nl) and "idx" in nl
         if saved and "made_apart" not in nl:
             nl["made_apart"] = np.zeros(len(nl["built"]), dtype=np.bool_)  # (not read)
+        if nl and "order" not in nl:
+            nl["order"] = np.zeros(0, dtype=np.int64)  # (older lists: of sorted particles)
         remake = bool(nl) and "idx" not in nl and fields - {"idx", "span"} <= nl.keys()
         if remake:
             nl["span"] = np.zeros((len(nl["radius"]), 2), dtype=np.int64)
@@ -327,13 +334,21 @@ class Simulation:
         # 0.75 the median radius)
         grid = nb.make_grid(p.x, self.box, 1.02 * float(np.quantile(radius, 0.95)))
         order, start, rank = nb.spatial_order(p.x, grid, starts=True)
-        self._permute(order)
-        radius = radius[order]
         # with block steps, unless every particle is active, the lists are made lazily: those
         # of the particles an event reads, when it reads them (the shock of a blast moves fast
         # and forces frequent rebuilds, but only its neighbourhood is active in between; an
         # event with half of them active needs only their lists)
         lazy = self.individual and self.active is not None and len(self.active) < p.n
+        # the particles re-sorted at every full build, and at every SORT_EVERY-th lazy one:
+        # in between, the lists are made in the cells' order as it is (``order``), while the
+        # particles keep theirs, which drifts little between builds (a re-sort moves every
+        # array of every particle; 64^3 Sedov: ~11 ms a build, ~4% of the block-step run)
+        self._unsorted_builds = self._unsorted_builds + 1 if lazy else 0
+        keep = lazy and self._unsorted_builds % SORT_EVERY != 0
+        if not keep:
+            self._unsorted_builds = 0
+            self._permute(order)
+            radius = radius[order]
         capacity = int(self.nlist.used[0]) if self.nlist is not None else 0
         # the old lists go first: the peak memory holds one set of lists (their entries' memory
         # serves the new ones: fresh memory costs page faults). So do the pair-loop rows of a
@@ -346,7 +361,9 @@ class Simulation:
         else:
             self._pack = None
         if lazy:
-            self.nlist = nb.lazy_lists(p.x, radius, grid, capacity, reuse, (start, rank))
+            self.nlist = nb.lazy_lists(
+                p.x, radius, grid, capacity, reuse, (start, rank), order if keep else None
+            )
         else:
             self.nlist = nb.build_lists(p.x, radius, grid, reuse, (start, rank))
         del reuse
