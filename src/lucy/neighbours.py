@@ -1205,6 +1205,72 @@ def drift_check(x, v, dt, lo, box_period, dim, x0, period, h, support, radius, d
 
 
 @njit(cache=True, parallel=True)
+def drift_check_all(x, v, t_x, t_now, tick, lo, box_period, dim, x0, period, h, support, radius, d):
+    """``drift_check`` of particles whose positions are of their own times (``t_x``, ticks:
+    block steps drift only the particles an event reads, see ``drift_rows``): each to t_now
+    (x += (t_now - t_x) tick v), t_x = t_now. Returns (max_a d_a, min_a (R_a - support h_a -
+    d_a), max_a |v_a|, min_a (R_a - support h_a)): the last two bound the drifts to come
+    (``Simulation._drift_block``)."""
+    n = x.shape[0]
+    dmax = 0.0
+    margin = np.inf
+    vmax = 0.0
+    slack = np.inf
+    for a in prange(n):
+        dt = (t_now - t_x[a]) * tick
+        t_x[a] = t_now
+        for k in range(3):
+            y = x[a, k] + dt * v[a, k]
+            if k < dim and box_period[k] > 0.0:
+                y = _wrap_value(y, lo[k], box_period[k])
+            x[a, k] = y
+        dx = min_image(x[a, 0] - x0[a, 0], period[0])
+        dy = min_image(x[a, 1] - x0[a, 1], period[1])
+        dz = min_image(x[a, 2] - x0[a, 2], period[2])
+        da = math.sqrt(dx * dx + dy * dy + dz * dz)
+        d[a] = da
+        dmax = max(dmax, da)
+        sa = radius[a] - support * h[a]
+        margin = min(margin, sa - da)
+        slack = min(slack, sa)
+        vmax = max(vmax, math.sqrt(v[a, 0] ** 2 + v[a, 1] ** 2 + v[a, 2] ** 2))
+    return dmax, margin, vmax, slack
+
+
+@njit(cache=True, parallel=True)
+def drift_rows(rows, x, v, t_x, t_now, tick, lo, box_period, dim, x0, period, d):
+    """The particles ``rows`` to t_now (as ``drift_check_all``), d[rows] their drifts since
+    the build (``x0``; ``period`` of the lists; no lists: x0 empty, d not written)."""
+    lists = x0.shape[0] > 0
+    for i in prange(rows.shape[0]):
+        a = rows[i]
+        dt = (t_now - t_x[a]) * tick
+        t_x[a] = t_now
+        for k in range(3):
+            y = x[a, k] + dt * v[a, k]
+            if k < dim and box_period[k] > 0.0:
+                y = _wrap_value(y, lo[k], box_period[k])
+            x[a, k] = y
+        if lists:
+            dx = min_image(x[a, 0] - x0[a, 0], period[0])
+            dy = min_image(x[a, 1] - x0[a, 1], period[1])
+            dz = min_image(x[a, 2] - x0[a, 2], period[2])
+            d[a] = math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True, parallel=True)
+def rows_speed_slack(rows, v, h, support, radius):
+    """(max |v_a|, min (R_a - support h_a)) over the particles ``rows``."""
+    vmax = 0.0
+    slack = np.inf
+    for i in prange(rows.shape[0]):
+        a = rows[i]
+        vmax = max(vmax, math.sqrt(v[a, 0] ** 2 + v[a, 1] ** 2 + v[a, 2] ** 2))
+        slack = min(slack, radius[a] - support * h[a])
+    return vmax, slack
+
+
+@njit(cache=True, parallel=True)
 def lists_valid_rows(rows, h, support, radius, d, dmax):
     """``lists_valid`` for the particles ``rows`` only (those whose h changed)."""
     bad = 0

@@ -34,6 +34,9 @@ from .physics import SWITCH_CD, SWITCH_MM, SWITCH_NONE, Physics
 #: block steps: the particles are re-sorted at every this many lazy list builds (and at every
 #: full one), their lists made in between in the cells' order as it is (``nb.lazy_lists``)
 SORT_EVERY = 4
+#: block steps: drift only the particles an event reads while a bound of the drifts keeps
+#: every list valid (``Simulation._drift_block``)
+LAZY_DRIFT = True
 ENERGY_HEADER = ["time", "step", "dt", "e_kin", "e_therm", "e_total", "px", "py", "pz"]
 
 
@@ -71,6 +74,8 @@ class Simulation:
         "n_woken",
         "particle_updates",
         "_unsorted_builds",
+        "_drift_bound",
+        "_stale",
     )
     #: particle arrays that may hold NaN/inf by design (skipped by the NaN check of
     #: :meth:`check_health`)
@@ -101,6 +106,10 @@ class Simulation:
         self._initialised = False
         self._equal_m: tuple[np.ndarray, bool] | None = None  # (m, all equal), see _equal_masses
         self._unsorted_builds = 0  # lazy list builds since the particles were last re-sorted
+        # block steps: (bound of every drift since the build, largest speed, least R - support h)
+        # while the lists hold, and whether some positions lag (aux t_x: the tick of each)
+        self._drift_bound: np.ndarray | None = None
+        self._stale = False
         self._t_next: int | None = None  # block steps: the next event's tick, once found
         self._block_totals: BlockTotals | None = None  # see _run_energies
         p = particles
@@ -258,6 +267,8 @@ class Simulation:
         if "t1" in aux:
             # the block-event scratch (not saved)
             aux = self._event_scratch(len(aux["t1"])) | aux
+            if "t_x" not in aux:  # (older: every position of the current time)
+                aux["t_x"] = np.full(len(aux["t1"]), self._t_now, dtype=np.int64)
         self.aux = aux
         self._t_next = None
         # (the lists of a checkpoint that lacks some of their fields, from an older lucy, are
@@ -324,6 +335,8 @@ class Simulation:
         ph = self.physics
         p = self.particles
         self._known_drifts = None  # (holds the old lists)
+        self._sync_positions()
+        self._drift_bound = None
         self.box.wrap(p.x)
         self._check_box()
         radius = ph.support * p.h * (1.0 + ph.skin)
@@ -379,6 +392,7 @@ class Simulation:
         known = self._known_drifts
         if known is not None and known[0] is nl:
             return known[1], known[2]
+        self._sync_positions()
         d = nb.drifts(self.particles.x, nl.x0, nl.period)
         return d, float(d.max()) if len(d) else 0.0
 
@@ -681,6 +695,7 @@ class Simulation:
         A = self.aux
         A["t0"] = np.zeros(n, dtype=np.int64)
         A["t1"] = np.zeros(n, dtype=np.int64)
+        A["t_x"] = np.zeros(n, dtype=np.int64)  # (the tick of each position)
         A["is_active"] = np.ones(n, dtype=np.bool_)
         A["v_half"] = p.v.copy()
         A["u_half"] = p.u.copy()
@@ -891,37 +906,107 @@ class Simulation:
         m = ts.collect_touched(act, self.aux["is_active"], nl.span, nl.idx, flag, out)
         return np.sort(out[:m])
 
-    def _drift_block(self, dt: float) -> None:
-        """Drift every particle by ``dt`` (x += dt v_half); with lists of these particles, check
-        every list in the same pass and keep the drifts for this event (``_known_drifts``)
-        when they are all valid."""
+    def _drift_block(self, t_next: int) -> None:
+        """Drift the particles to tick ``t_next`` (x += (t_next - t_x) tick v_half). With lists
+        of these particles: while a bound of every drift since the build (the largest speed
+        times the time, ``_drift_bound``) leaves every list valid, none is drifted here (the
+        event drifts those it reads, ``_drift_rows``); else every one is, every list checked
+        in the same pass, and the drifts kept for this event (``_known_drifts``) when they are
+        all valid. (64^3 Sedov: a pass over every particle at ~1 event in 6.)"""
         p = self.particles
         A = self.aux
         ph = self.physics
         nl = self.nlist
         self._known_drifts = None
-        if nl is not None and nl.n == p.n:
-            # the drift of every particle and the check of every list in one pass
-            d = self._buffer("drift", p.n, np.float64)
-            box = self.box
-            dmax, margin = nb.drift_check(
-                p.x,
-                A["v_half"],
-                dt,
-                box.lo,
-                box.periodic_lengths,
-                box.dim,
-                nl.x0,
-                nl.period,
-                p.h,
-                ph.support,
-                nl.radius,
-                d,
-            )
-            if margin >= dmax:
-                self._known_drifts = (nl, d, dmax, np.zeros(0, dtype=np.int64))
-        else:
-            self.box.drift(p.x, A["v_half"], dt)
+        tick = self._tick
+        if nl is None or nl.n != p.n:
+            self._sync_positions(t_next)
+            return
+        d = self._buffer("drift", p.n, np.float64)
+        b = self._drift_bound
+        none = np.zeros(0, dtype=np.int64)
+        if LAZY_DRIFT and b is not None:
+            bound = b[0] + b[1] * (t_next - self._t_now) * tick
+            if 2.0 * bound <= b[2]:
+                # every |x_a - x0_a| <= bound: R_a - support h_a - d_a >= bound >= every d_b
+                b[0] = bound
+                self._stale = True
+                self._known_drifts = (nl, d, bound, none)
+                return
+        box = self.box
+        dmax, margin, vmax, slack = nb.drift_check_all(
+            p.x,
+            A["v_half"],
+            A["t_x"],
+            np.int64(t_next),
+            tick,
+            box.lo,
+            box.periodic_lengths,
+            box.dim,
+            nl.x0,
+            nl.period,
+            p.h,
+            ph.support,
+            nl.radius,
+            d,
+        )
+        self._stale = False
+        self._drift_bound = np.array([dmax, vmax, slack])
+        if margin >= dmax:
+            self._known_drifts = (nl, d, dmax, none)
+
+    def _drift_rows(self, rows: np.ndarray, d: np.ndarray) -> None:
+        """Drift the particles ``rows`` to the current tick (the others may lag, see
+        ``_drift_block``), their drifts since the build to ``d``."""
+        if not self._stale:
+            return
+        p = self.particles
+        nl = self.nlist
+        box = self.box
+        x0 = nl.x0 if nl is not None and nl.n == p.n else np.zeros((0, 3))
+        nb.drift_rows(
+            rows,
+            p.x,
+            self.aux["v_half"],
+            self.aux["t_x"],
+            np.int64(self._t_now),
+            self._tick,
+            box.lo,
+            box.periodic_lengths,
+            box.dim,
+            x0,
+            nl.period if len(x0) else np.zeros(3),
+            d,
+        )
+
+    def _sync_positions(self, t: int | None = None) -> None:
+        """Block steps: drift every particle whose position lags to tick ``t`` (default the
+        current one): the positions of all at one time (a list build, a snapshot, the end of a
+        run; see ``_drift_block``)."""
+        if not self.individual or "t_x" not in self.aux:
+            return
+        t = self._t_now if t is None else t
+        if not self._stale and t == self._t_now:
+            return
+        p = self.particles
+        box = self.box
+        rows = np.arange(p.n, dtype=np.int64)
+        no = np.zeros((0, 3))
+        nb.drift_rows(
+            rows,
+            p.x,
+            self.aux["v_half"],
+            self.aux["t_x"],
+            np.int64(t),
+            self._tick,
+            box.lo,
+            box.periodic_lengths,
+            box.dim,
+            no,
+            np.zeros(3),
+            np.zeros(0),
+        )
+        self._stale = False
 
     def _next_event(self) -> int:
         """The tick of the next block event (the earliest step end; found once an event)."""
@@ -937,7 +1022,7 @@ class Simulation:
         A = self.aux
         t_next = np.int64(self._next_event())
         self._t_next = None  # (the steps change below)
-        self._drift_block((t_next - self._t_now) * self._tick)
+        self._drift_block(int(t_next))
         self._t_now = int(t_next)
         self.time = float(t_next) * self._tick
         m = ts.activate(A["t1"], t_next, A["is_active"], self._buffer("active", p.n))
@@ -953,6 +1038,7 @@ class Simulation:
         touched = self._touched()
         rebuilds = self.n_rebuilds
         work = np.concatenate([self.active, touched])
+        self._drift_rows(work, d)  # (those this event reads)
         elapsed = self._buffer("elapsed", p.n, np.float64)  # read for the rows of work only
         ts.elapsed_rows(work, A["t0"], t_next, self._tick, elapsed)
         self._predict_block(work, elapsed)
@@ -987,6 +1073,13 @@ class Simulation:
         # pressure of the inactive neighbours from their predicted u
         eos_mod.eos(touched, p.rho, p.u, p.P, p.cs, ph.eos_kind, ph.gamma, ph.c_iso)
         self._block_kicks(act, touched)
+        b = self._drift_bound
+        nl = self.nlist
+        if b is not None and nl is not None and nl.n == p.n:
+            # the bound of the drifts to come: the speeds and h this event changed
+            vmax, slack = nb.rows_speed_slack(self._work, A["v_half"], p.h, ph.support, nl.radius)
+            b[1] = max(b[1], vmax)
+            b[2] = min(b[2], slack)
         bt = self._block_totals
         if bt is not None and bt.bound_to(p.m, p.v, p.u):
             mark_blocks(self._work, bt.dirty)  # (the rows whose v, u this event changed)
@@ -1154,7 +1247,8 @@ class Simulation:
             what = f"smoothing length above [hydro] h_max = {hy.h_max:.4g}: h"
             raise self._health_error(what, p.h > hy.h_max, p.h)
         f = self.config.box.open_extent
-        if p.n and f > 0.0:
+        if p.n and f > 0.0 and not all(self.box.periodic[: self.box.dim]):
+            self._sync_positions()
             box = self.box
             for k in range(box.dim):
                 if box.periodic[k]:
@@ -1222,6 +1316,7 @@ class Simulation:
         from .io import write_snapshot
 
         self.outdir.mkdir(parents=True, exist_ok=True)
+        self._sync_positions()
         path = self.outdir / f"{prefix}_{index:04d}.hdf5"
         write_snapshot(
             path,
@@ -1394,6 +1489,7 @@ class Simulation:
                     f"checkpoint {last_ck}; continue with: lucy resume {self.outdir}",
                     exit_code=sig.exit_code,
                 )
+        self._sync_positions()  # (every position of the end time)
         e0 = self._e0 if self._e0 is not None else self._energy_vector()
         e1 = self._energy_vector()
         wall = _time.perf_counter() - wall0
