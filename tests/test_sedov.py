@@ -59,3 +59,39 @@ def test_limiter_keeps_the_blast_from_breaking_in(tmp_path):
     except HealthError:
         broken = True
     assert broken
+
+
+def test_block_steps_drift_only_what_an_event_reads(tmp_path, monkeypatch):
+    """Block steps drift only the particles an event reads while a bound of the drifts keeps
+    every list valid (``LAZY_DRIFT``): the same run as with every particle drifted at every
+    event (the same steps and list builds; x, v, u, h, rho to round-off), with most events
+    not drifting every particle."""
+    import numpy as np
+
+    from lucy import neighbours as nb
+    from lucy import simulation
+
+    calls = []
+    full = nb.drift_check_all
+
+    def counted(*args):
+        calls.append(1)
+        return full(*args)
+
+    monkeypatch.setattr(nb, "drift_check_all", counted)
+    runs = {}
+    for lazy in (False, True):
+        monkeypatch.setattr(simulation, "LAZY_DRIFT", lazy)
+        calls.clear()
+        sim, _, _ = _run(3, 20, tmp_path / str(lazy), "time.stepping=individual")
+        runs[lazy] = (sim, len(calls))
+    (ref, n_ref), (lazy, n_lazy) = runs[False], runs[True]
+    assert n_ref == ref.step_count and 2 * n_lazy < ref.step_count
+    assert (lazy.step_count, lazy.n_rebuilds) == (ref.step_count, ref.n_rebuilds)
+    assert not lazy._stale and np.all(lazy.aux["t_x"] == lazy._t_now)
+    a, b = lazy.particles, ref.particles
+    ia, ib = np.argsort(a.ids), np.argsort(b.ids)  # (the memory orders may differ)
+    assert np.array_equal(a.ids[ia], b.ids[ib])
+    for name in ("x", "v", "u", "h", "rho"):
+        x, y = getattr(a, name)[ia], getattr(b, name)[ib]
+        assert np.allclose(x, y, rtol=1e-9, atol=1e-12 * np.abs(y).max()), name
