@@ -370,7 +370,9 @@ class Simulation:
         reuse = [self.nlist.idx] if self.nlist is not None else None
         self.nlist = None
         if lazy and self._pack is not None:
-            self._pack_stale = True
+            # (rows of an old order of the particles: NaN until packed again; not re-sorted,
+            # every row still belongs to its particle)
+            self._pack_stale = self._pack_stale or not keep
         else:
             self._pack = None
         if lazy:
@@ -381,6 +383,12 @@ class Simulation:
             self.nlist = nb.build_lists(p.x, radius, grid, reuse, (start, rank))
         del reuse
         self.n_rebuilds += 1
+        if self.individual and "t_x" in self.aux:
+            # every particle at its position of the build (``_sync_positions`` above): the
+            # bound of the drifts starts at 0 (see ``_drift_block``)
+            every = np.arange(p.n, dtype=np.int64)
+            vmax, slack = nb.rows_speed_slack(every, self.aux["v_half"], p.h, ph.support, radius)
+            self._drift_bound = np.array([0.0, vmax, slack])
 
     def _lists_of(self, parts: np.ndarray) -> None:
         """Make the (lazy) neighbour lists of ``parts`` that are not made yet."""
