@@ -66,7 +66,8 @@ class NeighbourList:
     """Neighbour lists "as of the build": the list of a is idx[span[a, 0]:span[a, 1]] and holds
     every b with |x0_a - x0_b| < max(R_a, R_b), x0 and R the positions and search radii at the
     build. A full build makes every list at once; a lazy one (``lazy_lists``) only sorts the
-    particles and keeps the grid of x0, and ``ensure_built`` makes the lists of the particles
+    particles into cells (``order``: when they were not put in that order in memory) and keeps
+    the grid of x0, and ``ensure_built`` makes the lists of the particles
     that need them, when they do, appending to ``idx``: the same lists as a full build's (up to
     order), so one validity test serves both."""
 

@@ -194,8 +194,9 @@ class Simulation:
     def state_dict(self) -> dict[str, Any]:
         """Everything a step reads, to continue the run bitwise identically.
 
-        Keys: ``particles/<name>`` (every array of :class:`Particles`, in the in-memory, Morton
-        order, and ``particles/dim``), ``aux/<name>`` (but the block-event scratch,
+        Keys: ``particles/<name>`` (every array of :class:`Particles`, in the in-memory order,
+        Morton as of the last re-sort, and ``particles/dim``; with block steps, each position
+        as of its tick ``aux/t_x``), ``aux/<name>`` (but the block-event scratch,
         ``_EVENT_SCRATCH``), ``nlist/<field>`` (the neighbour lists
         as of their build, all but their entries ``idx`` and ``span``: loading makes the lists
         that were made again, each in the same order, ``lucy.neighbours.remake``, as their
@@ -920,7 +921,7 @@ class Simulation:
         times the time, ``_drift_bound``) leaves every list valid, none is drifted here (the
         event drifts those it reads, ``_drift_rows``); else every one is, every list checked
         in the same pass, and the drifts kept for this event (``_known_drifts``) when they are
-        all valid. (64^3 Sedov: a pass over every particle at ~1 event in 6.)"""
+        all valid. (64^3 Sedov: a pass over every particle at ~1 event in 5.)"""
         p = self.particles
         A = self.aux
         ph = self.physics
