@@ -1180,55 +1180,44 @@ def drifts(x, x0, period):
     return d
 
 
-@njit(cache=True, parallel=True)
-def drift_check(x, v, dt, lo, box_period, dim, x0, period, h, support, radius, d):
-    """Drift and list check in one pass (block timesteps): x += dt v (wrapped into the box on
-    its periodic axes, ``box_period``), d_a = |x_a - x0_a| (minimum image, ``period`` of the
-    lists). Returns (max_a d_a, min_a (R_a - support h_a - d_a)): the lists are valid (as
-    ``lists_valid``) while the second is >= the first."""
-    n = x.shape[0]
-    dmax = 0.0
-    margin = np.inf
-    for a in prange(n):
-        for k in range(3):
-            y = x[a, k] + dt * v[a, k]
-            if k < dim and box_period[k] > 0.0:
-                y = _wrap_value(y, lo[k], box_period[k])
-            x[a, k] = y
-        dx = min_image(x[a, 0] - x0[a, 0], period[0])
-        dy = min_image(x[a, 1] - x0[a, 1], period[1])
-        dz = min_image(x[a, 2] - x0[a, 2], period[2])
-        da = math.sqrt(dx * dx + dy * dy + dz * dz)
-        d[a] = da
-        dmax = max(dmax, da)
-        margin = min(margin, radius[a] - support * h[a] - da)
-    return dmax, margin
+@njit(cache=True, inline="always")
+def _drift_one(x, v, t_x, a, t_now, tick, lo, box_period, dim):
+    # particle a to tick t_now: x += (t_now - t_x) tick v, wrapped on the periodic axes
+    dt = (t_now - t_x[a]) * tick
+    t_x[a] = t_now
+    for k in range(3):
+        y = x[a, k] + dt * v[a, k]
+        if k < dim and box_period[k] > 0.0:
+            y = _wrap_value(y, lo[k], box_period[k])
+        x[a, k] = y
+
+
+@njit(cache=True, inline="always")
+def _moved(x, x0, a, period):
+    # |x_a - x0_a| (minimum image)
+    dx = min_image(x[a, 0] - x0[a, 0], period[0])
+    dy = min_image(x[a, 1] - x0[a, 1], period[1])
+    dz = min_image(x[a, 2] - x0[a, 2], period[2])
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 @njit(cache=True, parallel=True)
 def drift_check_all(x, v, t_x, t_now, tick, lo, box_period, dim, x0, period, h, support, radius, d):
-    """``drift_check`` of particles whose positions are of their own times (``t_x``, ticks:
-    block steps drift only the particles an event reads, see ``drift_rows``): each to t_now
-    (x += (t_now - t_x) tick v), t_x = t_now. Returns (max_a d_a, min_a (R_a - support h_a -
-    d_a), max_a |v_a|, min_a (R_a - support h_a)): the last two bound the drifts to come
-    (``Simulation._drift_block``)."""
+    """Drift and list check in one pass (block timesteps) of particles whose positions are of
+    their own times (``t_x``, ticks: an event drifts only the particles it reads, see
+    ``drift_rows``): each to t_now, x += (t_now - t_x) tick v (wrapped into the box on its
+    periodic axes, ``box_period``), t_x = t_now, d_a = |x_a - x0_a| (minimum image, ``period``
+    of the lists). Returns (max_a d_a, min_a (R_a - support h_a - d_a), max_a |v_a|, min_a (R_a
+    - support h_a)): the lists are valid (as ``lists_valid``) while the second is >= the first;
+    the last two bound the drifts to come (``Simulation._drift_block``)."""
     n = x.shape[0]
     dmax = 0.0
     margin = np.inf
     vmax = 0.0
     slack = np.inf
     for a in prange(n):
-        dt = (t_now - t_x[a]) * tick
-        t_x[a] = t_now
-        for k in range(3):
-            y = x[a, k] + dt * v[a, k]
-            if k < dim and box_period[k] > 0.0:
-                y = _wrap_value(y, lo[k], box_period[k])
-            x[a, k] = y
-        dx = min_image(x[a, 0] - x0[a, 0], period[0])
-        dy = min_image(x[a, 1] - x0[a, 1], period[1])
-        dz = min_image(x[a, 2] - x0[a, 2], period[2])
-        da = math.sqrt(dx * dx + dy * dy + dz * dz)
+        _drift_one(x, v, t_x, a, t_now, tick, lo, box_period, dim)
+        da = _moved(x, x0, a, period)
         d[a] = da
         dmax = max(dmax, da)
         sa = radius[a] - support * h[a]
@@ -1245,18 +1234,9 @@ def drift_rows(rows, x, v, t_x, t_now, tick, lo, box_period, dim, x0, period, d)
     lists = x0.shape[0] > 0
     for i in prange(rows.shape[0]):
         a = rows[i]
-        dt = (t_now - t_x[a]) * tick
-        t_x[a] = t_now
-        for k in range(3):
-            y = x[a, k] + dt * v[a, k]
-            if k < dim and box_period[k] > 0.0:
-                y = _wrap_value(y, lo[k], box_period[k])
-            x[a, k] = y
+        _drift_one(x, v, t_x, a, t_now, tick, lo, box_period, dim)
         if lists:
-            dx = min_image(x[a, 0] - x0[a, 0], period[0])
-            dy = min_image(x[a, 1] - x0[a, 1], period[1])
-            dz = min_image(x[a, 2] - x0[a, 2], period[2])
-            d[a] = math.sqrt(dx * dx + dy * dy + dz * dz)
+            d[a] = _moved(x, x0, a, period)
 
 
 @njit(cache=True, parallel=True)

@@ -13,6 +13,7 @@ import errno
 import math
 import os
 import time as _time
+import weakref
 from pathlib import Path
 from typing import Any
 
@@ -104,7 +105,7 @@ class Simulation:
         # (lists, drifts, max drift, rows whose h changed since the check) of this block event
         self._known_drifts: tuple | None = None
         self._initialised = False
-        self._equal_m: tuple[np.ndarray, bool] | None = None  # (m, all equal), see _equal_masses
+        self._equal_m: tuple[weakref.ref, bool] | None = None  # (m, all equal): _equal_masses
         self._unsorted_builds = 0  # lazy list builds since the particles were last re-sorted
         # block steps: (bound of every drift since the build, largest speed, least R - support h)
         # while the lists hold, and whether some positions lag (aux t_x: the tick of each)
@@ -415,8 +416,12 @@ class Simulation:
             del d
         # no reference to the old lists is left here: the build frees them first
         self.rebuild_neighbours()
-        # (every particle at its position of the build: no drift yet)
-        d = self._buffer("drift", self.particles.n, np.float64)
+        # (every particle at its position of the build: no drift yet; a block event's buffer,
+        # else a temporary: not held through the next build, whose peak memory it would add to)
+        n = self.particles.n
+        if not self.individual:
+            return np.zeros(n), 0.0
+        d = self._buffer("drift", n, np.float64)
         d.fill(0.0)
         return d, 0.0
 
@@ -511,8 +516,9 @@ class Simulation:
         each mass array (the masses do not change during a run; a re-sort makes a new one)."""
         m = self.particles.m
         known = self._equal_m
-        if known is None or known[0] is not m:
-            known = self._equal_m = (m, bool(dens.equal_masses(m)))
+        if known is None or known[0]() is not m:
+            # (a weak reference: an old array, re-sorted away, is not kept alive by it)
+            known = self._equal_m = (weakref.ref(m), bool(dens.equal_masses(m)))
         return known[1]
 
     def compute_derivatives(self, t_eval: float | None = None) -> None:
