@@ -973,25 +973,29 @@ class Simulation:
     def _drift_rows(self, rows: np.ndarray, d: np.ndarray) -> None:
         """Drift the particles ``rows`` to the current tick (the others may lag, see
         ``_drift_block``), their drifts since the build to ``d``."""
-        if not self._stale:
-            return
+        if self._stale:
+            self._drift_to(rows, self._t_now, d)
+
+    def _drift_to(self, rows: np.ndarray, t: int, d: np.ndarray | None = None) -> None:
+        # the particles ``rows`` to tick t (``nb.drift_rows``), with ``d``: their drifts
+        # since the build of the lists
         p = self.particles
         nl = self.nlist
         box = self.box
-        x0 = nl.x0 if nl is not None and nl.n == p.n else np.zeros((0, 3))
+        lists = d is not None and nl is not None and nl.n == p.n
         nb.drift_rows(
             rows,
             p.x,
             self.aux["v_half"],
             self.aux["t_x"],
-            np.int64(self._t_now),
+            np.int64(t),
             self._tick,
             box.lo,
             box.periodic_lengths,
             box.dim,
-            x0,
-            nl.period if len(x0) else np.zeros(3),
-            d,
+            nl.x0 if lists else np.zeros((0, 3)),
+            nl.period if lists else np.zeros(3),
+            d if lists else np.zeros(0),
         )
 
     def _sync_positions(self, t: int | None = None) -> None:
@@ -1003,24 +1007,7 @@ class Simulation:
         t = self._t_now if t is None else t
         if not self._stale and t == self._t_now:
             return
-        p = self.particles
-        box = self.box
-        rows = np.arange(p.n, dtype=np.int64)
-        no = np.zeros((0, 3))
-        nb.drift_rows(
-            rows,
-            p.x,
-            self.aux["v_half"],
-            self.aux["t_x"],
-            np.int64(t),
-            self._tick,
-            box.lo,
-            box.periodic_lengths,
-            box.dim,
-            no,
-            np.zeros(3),
-            np.zeros(0),
-        )
+        self._drift_to(np.arange(self.particles.n, dtype=np.int64), t)
         self._stale = False
 
     def _next_event(self) -> int:
