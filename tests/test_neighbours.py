@@ -184,6 +184,17 @@ def test_a_rebuild_frees_the_old_lists_first(stepping, tmp_path, monkeypatch):
             return _real(*args, **kw)
 
         monkeypatch.setattr(nb, name, spy)
+    # nor through the re-sort, which copies every array of every particle: nor the pair-loop
+    # rows of a full build (packed again after it; at 128^3 the re-sort's copy of an array of
+    # vectors, with both held, was the run's peak memory)
+    held = []
+    real_permute = Simulation._permute
+
+    def permute_spy(self, order):
+        held.append(old() is not None or (stepping == "global" and self._pack is not None))
+        return real_permute(self, order)
+
+    monkeypatch.setattr(Simulation, "_permute", permute_spy)
     # every particle moves by more than its skin: the next step must rebuild
     sim.particles.v[:] = 0.0
     sim.particles.x[:, 0] += 0.6 * sim.physics.skin * sim.physics.support * sim.particles.h.max()
@@ -192,3 +203,5 @@ def test_a_rebuild_frees_the_old_lists_first(stepping, tmp_path, monkeypatch):
     else:
         sim.compute_derivatives()
     assert alive and not any(alive)  # (build_lists calls lazy_lists)
+    assert not any(held)
+    assert held or stepping == "individual"  # (a lazy build may keep the particles' order)

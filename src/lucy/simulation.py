@@ -360,15 +360,12 @@ class Simulation:
         # array of every particle; 64^3 Sedov: ~11 ms a build, ~4% of the block-step run)
         self._unsorted_builds = self._unsorted_builds + 1 if lazy else 0
         keep = lazy and self._unsorted_builds % SORT_EVERY != 0
-        if not keep:
-            self._unsorted_builds = 0
-            self._permute(order)
-            radius = radius[order]
         capacity = int(self.nlist.used[0]) if self.nlist is not None else 0
-        # the old lists go first: the peak memory holds one set of lists (their entries' memory
-        # serves the new ones: fresh memory costs page faults). So do the pair-loop rows of a
-        # full build (packed again as the loops need them); a lazy build keeps their memory,
-        # the rows refilled with NaN (see _pack_array)
+        # the old lists go first, before the re-sort: the peak memory holds one set of lists
+        # (their entries' memory serves the new ones: fresh memory costs page faults). So do
+        # the pair-loop rows of a full build (packed again as the loops need them); a lazy
+        # build keeps their memory, the rows refilled with NaN (see _pack_array). (At 128^3
+        # the re-sort's copy of an array of vectors was the run's peak, with both held.)
         reuse = [self.nlist.idx] if self.nlist is not None else None
         self.nlist = None
         if lazy and self._pack is not None:
@@ -377,6 +374,10 @@ class Simulation:
             self._pack_stale = self._pack_stale or not keep
         else:
             self._pack = None
+        if not keep:
+            self._unsorted_builds = 0
+            self._permute(order)
+            radius = radius[order]
         if lazy:
             self.nlist = nb.lazy_lists(
                 p.x, radius, grid, capacity, reuse, (start, rank), order if keep else None
