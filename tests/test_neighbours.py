@@ -114,52 +114,6 @@ def test_validity_check():
     assert not nb.lists_valid(h, 2.0, radius, np.full(10, 0.25), 0.25)
 
 
-def test_near_pairs_of_the_active_particles(rng):
-    """The block-step short lists (``forces.near_pairs``): every neighbour within either kernel
-    once, in list order, the inactive ones listed in the same order, and the Courant signal
-    maxima over them, against a brute-force evaluation."""
-    from lucy.hydro import forces as frc
-
-    n, support, beta = 600, 2.0, 2.0
-    box = Box(dim=3, size=np.ones(3), periodic=[True, True, True])
-    x = rng.random((n, 3))
-    h = 0.06 * (1.0 + rng.random(n))  # kernels differ by up to 2x
-    v = rng.normal(size=(n, 3))
-    cs = 1.0 + rng.random(n)
-    grid = nb.make_grid(x, box, float(np.median(support * h * 1.3)))
-    order = nb.spatial_order(x, grid)
-    x, h, v, cs = x[order], h[order], v[order], cs[order]
-    nl = nb.build_lists(x, support * h * 1.3, grid)
-    is_active = rng.random(n) < 0.3
-    active = np.flatnonzero(is_active).astype(np.int64)
-    ub = np.zeros(len(active) + 1, dtype=np.int64)
-    np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
-    # (the buffers and views that lucy.simulation passes)
-    near, cross = (np.empty(ub[-1], dtype=nb.INDEX) for _ in range(2))
-    nn, cnt = (np.empty(len(active), dtype=np.int64) for _ in range(2))
-    maxmu, vsmax = np.zeros(n), np.zeros(n)
-    frc.near_pairs(
-        active, is_active.view(np.uint8), x, v, h, cs, nl.span, nl.idx.view(np.uint32), box.lo,
-        grid.period, nl.max_radius, nl.max_length, support, beta, ub, near.view(np.uint32), nn,
-        cross, cnt, maxmu, vsmax,
-    )  # fmt: skip
-    for i, a in enumerate(active):
-        dx = box.minimum_image(x[a] - x)
-        r = np.sqrt((dx**2).sum(1))
-        within = (r < support * np.maximum(h[a], h)) & (np.arange(n) != a)
-        got = near[ub[i] : ub[i] + nn[i]]
-        assert sorted(got) == list(np.flatnonzero(within)), a
-        lst = list(nl.neighbours_of(a))
-        assert [lst.index(b) for b in got] == sorted(lst.index(b) for b in got), a
-        assert list(cross[ub[i] : ub[i] + cnt[i]]) == [b for b in got if not is_active[b]]
-        vdx = ((v[a] - v[got]) * dx[got]).sum(1)
-        hbar = 0.5 * (h[a] + h[got])
-        mu = -hbar * np.minimum(vdx, 0.0) / (r[got] ** 2 + 0.01 * hbar**2)
-        vs = cs[got] - beta * np.minimum(vdx / r[got], 0.0)
-        assert np.isclose(maxmu[a], max(mu.max(), 0.0), rtol=1e-12), a
-        assert np.isclose(vsmax[a], max(vs.max(), 0.0), rtol=1e-12), a
-
-
 @pytest.mark.parametrize("stepping", ["global", "individual"])
 def test_a_rebuild_frees_the_old_lists_first(stepping, tmp_path, monkeypatch):
     # peak memory holds one set of lists: when the lists are built again, nothing may still

@@ -20,14 +20,15 @@ from an int32 list: a test and an add each). A scalar loop that walks a list the
 as a view indexed by ``range(len)`` and reads its entries as ``np.uint32`` (lists hold int32, N <
 2**31; mix them with int64 only, never uint64, which numba would promote to float64): a bare
 list-walking sum 7x faster, ``mark_touched`` 4-6x, the density pass 13%. Not in a loop that
-vectorises with gathers (``forces_block``'s pair loop): there 32-bit signed indices are what the
-gather takes, unsigned ones cost 64-bit index gathers (measured 25% slower). In
+vectorises with gathers: there 32-bit signed indices are what the gather takes, unsigned ones
+cost 64-bit index gathers (measured 25% slower in a block-step pair loop; the pair loops now
+read their neighbours from int64 scratch that the scalar loop before them fills). In
 ``lucy.hydro.forces._near`` the list is an unsigned view indexed from span[a, 0] (the index
 wrapped, the entries not): a view of a's list there, signed or not, keeps the force loop after
 it (inlined in the same function) from vectorising (1.4x slower, 64^3), as did a loop over the
-axes in ``needs_wrap`` before it; ``near_pairs`` walks them unsigned through
-``lucy.hydro.forces.compact``, the density through its ``_stage``, and ``near_pairs`` writes
-(``assign_steps`` reads) the block steps' short lists through an unsigned view.
+axes in ``needs_wrap`` before it; the density walks them unsigned through its ``_stage``
+(``lucy.hydro.forces.compact``), and ``assign_steps`` and ``block_impulses`` read the block
+steps' short lists (which ``block_pairs`` writes) through an unsigned view.
 """
 
 from __future__ import annotations

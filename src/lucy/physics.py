@@ -47,7 +47,8 @@ class Physics:
 
     @property
     def force_params(self) -> tuple:
-        """The trailing scalar arguments of ``forces.forces`` and ``forces.forces_block``."""
+        """The trailing scalar arguments of ``forces.forces``, ``forces.block_pairs`` and
+        ``forces.block_impulses``."""
         return (
             self.kid,
             self.dim,

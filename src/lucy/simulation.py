@@ -745,8 +745,11 @@ class Simulation:
         work = np.concatenate([active, touched])
         self._work = work
         q = self._pack_particles(work)
-        # the neighbours within either kernel of each active particle (its pairs this event,
-        # with the inactive ones too: d's lists are not needed) and the signal maxima
+        # the pairs of each active particle (within either kernel, the inactive ones too: d's
+        # lists are not needed), its rates and its signal maxima: one pass before the new
+        # steps, which take these (the Courant and force criteria at t_now); the pairs'
+        # weights need the steps: ``block_impulses`` below evaluates again only the pairs
+        # whose weights are not their active particle's, and the inactive ones
         ub = np.zeros(len(active) + 1, dtype=np.int64)
         np.cumsum(nl.span[active, 1] - nl.span[active, 0], out=ub[1:])
         near = self._buffer("near", int(ub[-1]), nb.INDEX)
@@ -754,28 +757,26 @@ class Simulation:
         nn = np.empty(len(active), dtype=np.int64)
         cnt = np.empty(len(active), dtype=np.int64)
         # (every h within its list's radius: the lists are valid for the work rows)
-        frc.near_pairs(
+        frc.block_pairs(
             active,
-            A["is_active"].view(np.uint8),  # a bool array in the loop nest blocks vectorising
-            p.x,
-            p.v,
-            p.h,
-            p.cs,
+            A["is_active"],
+            q,
+            p.a,
+            p.du,
+            p.maxmu,
+            p.vsmax,
+            ub,
+            near,
+            nn,
+            cross,
+            cnt,
             nl.span,
-            nl.idx.view(np.uint32),
+            nl.idx,
             self.box.lo,
             nl.period,
             nl.max_radius,
             nl.max_length,
-            ph.support,
-            ph.beta,
-            ub,
-            near.view(np.uint32),
-            nn,
-            cross,
-            cnt,
-            p.maxmu,
-            p.vsmax,
+            *ph.force_params,
         )
         ts.signal_speed(active, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
         ts.criteria(active, p.h, p.vsig, p.a, ph.courant, ph.c_force, A["dt_cand"])
@@ -823,7 +824,7 @@ class Simulation:
                 )
             )
         rec = self._buffer("rec", 4 * int(rec_off[-1]), np.float64).reshape(-1, 4)
-        frc.forces_block(
+        frc.block_impulses(
             active,
             A["is_active"],
             q,

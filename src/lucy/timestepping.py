@@ -78,7 +78,7 @@ def assign_steps(
     ``limit_factor`` times the step of each neighbour within either kernel (their candidates
     for active ones, their current steps otherwise: a symmetric relation, that of the pairs
     and of ``wake_up``), as an aligned power of two. The neighbours of a = active[i] are
-    near[ub[i]:ub[i] + nn[i]] (``lucy.hydro.forces.near_pairs``; a np.uint32 view);
+    near[ub[i]:ub[i] + nn[i]] (``lucy.hydro.forces.block_pairs``; a np.uint32 view);
     ``is_active``: one uint8 a particle; ``dt_floor``: a lower bound of every particle's step or
     candidate (``shortest_step``)."""
     for ia in prange(active.shape[0]):
@@ -175,7 +175,7 @@ def index_range(touched, part, parts):
 def wake_up(touched, active, ub, cross, cnt, new_len, t0, t1, t_now, limit_factor, threads):
     """End the step of an inactive particle early (at the next multiple of its new, shorter
     step) when an active neighbour's new step is more than ``limit_factor`` times shorter
-    (Durier & Dalla Vecchia 2012). The pairs are those of ``lucy.hydro.forces.near_pairs``
+    (Durier & Dalla Vecchia 2012). The pairs are those of ``lucy.hydro.forces.block_pairs``
     (the inactive neighbours within either kernel of each active c: cross[ub[i]:ub[i] +
     cnt[i]] for c = active[i]); ``touched`` (ascending) holds every such one. Returns the
     number woken. (Each thread takes the particles of one range of indices, as

@@ -24,10 +24,11 @@ with F_ab = dW/dr the (negative) kernel slope.
 
 Every pair term is written once, in ``_pair`` (both sides of the pair); the loops gather each
 particle's own sums (race-free, independent of the thread count). ``forces`` serves global
-timesteps; ``forces_block`` serves individual block timesteps: each pair with an active particle
-is evaluated once, in that particle's row, and gives both equal and opposite impulses (an
-inactive partner's summed in a fixed order by ``scatter_impulses``), so momentum is conserved to
-round-off there too. ``near_pairs`` makes the short lists the block-step loops walk.
+timesteps; ``block_pairs`` and ``block_impulses`` serve individual block timesteps: each pair
+with an active particle counts once in that particle's row and gives both equal and opposite
+impulses (an inactive partner's summed in a fixed order by ``scatter_impulses``), so momentum is
+conserved to round-off there too. ``block_pairs`` also makes the short lists of the pairs that
+the rest of a block event walks.
 """
 
 from __future__ import annotations
@@ -99,17 +100,6 @@ def pack(rows, x, v, m, u, h, rho, P, cs, omega, alpha, balsara, gradh, out):
         out[a, ALPHA] = alpha[a]
         out[a, BAL] = balsara[a]
         out[a, UINT] = u[a]
-
-
-@njit(cache=True, inline="always")
-def _signal(hb, cb, r2, ha, vdx, beta):
-    """Signal terms of the Courant condition for a neighbour b within either kernel, from
-    vdx = v_ab . r_ab: (-mu_ab, c_b - beta min(v_ab . rhat_ab, 0)) with mu_ab = hbar v_ab . r_ab /
-    (r^2 + 0.01 hbar^2) for approaching pairs (Monaghan 1992, eq. 4.2), as ``_pair`` returns
-    them (to round-off)."""
-    hbar = 0.5 * (ha + hb)
-    vn = min(vdx, 0.0)
-    return -hbar * vn / (r2 + 0.01 * hbar * hbar), cb - beta * vn / math.sqrt(r2)
 
 
 @njit(cache=True, inline="always")
@@ -224,114 +214,6 @@ def compact(x, h, a, r2a, li, s2, either, wrap, p0, p1, p2, i0, i1, i2, bx, by, 
     return nc
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def near_pairs(
-    active,
-    is_active,
-    x,
-    v,
-    h,
-    cs,
-    span,
-    idx,
-    lo,
-    period,
-    reach,
-    maxlen,
-    support,
-    beta,
-    ub,
-    near,
-    nn,
-    cross,
-    cnt,
-    maxmu,
-    vsmax,
-):
-    """For every active a (= active[i]): its neighbours within either kernel to
-    near[ub[i]:ub[i] + nn[i]] (in list order; ``ub``: offsets of the active lists' lengths, an
-    upper bound), the inactive ones of them, in that order, to cross[ub[i]:ub[i] + cnt[i]], and
-    the signal maxima maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab,
-    0)) over them (the inputs of ``lucy.timestepping.signal_speed``; the values ``forces``
-    returns, to round-off). ``idx`` and ``near``: np.uint32 views (of the lists' entries, and of
-    the int32 buffer that the block-step loops read after); ``maxlen`` >= the longest
-    list; ``reach`` >= support h of every particle the lists reach. The block-step loops then
-    walk these lists.
-
-    Plain differences for a particle at least ``reach`` from the periodic walls (``needs_wrap``).
-    Reads the compact x, v, h, c_s (fewer cache lines than the packed rows), the list unsigned:
-    the compaction and signal loops 10-25% faster (64^3 box, 129 list entries a particle, 1
-    thread), near_pairs 8% (48^3 Sedov, 2 threads: 2.23-2.36 s against 2.04-2.14 s)."""
-    nact = active.shape[0]
-    chunk = 64
-    p0, p1, p2, i0, i1, i2 = inverse_periods(period)
-    s2 = support * support
-    for ic in prange((nact + chunk - 1) // chunk):
-        bx = np.empty(maxlen)
-        by = np.empty(maxlen)
-        bz = np.empty(maxlen)
-        du0 = np.empty(maxlen)
-        du1 = np.empty(maxlen)
-        du2 = np.empty(maxlen)
-        hb = np.empty(maxlen)
-        cb = np.empty(maxlen)
-        smu = np.empty(maxlen)
-        svs = np.empty(maxlen)
-        act = np.empty(maxlen, dtype=np.uint8)
-        for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
-            a = active[ia]
-            ha = h[a]
-            ra2 = (support * ha) ** 2
-            base = ub[ia]
-            # compacted straight into a's part of near (a 64^3 box, 30% active: 8% faster than
-            # scratch and a copy)
-            bb = near[base:]
-            li = idx[span[a, 0] : span[a, 1]]
-            if needs_wrap(x, a, lo, period, reach):
-                nc = compact(
-                    x, h, a, ra2, li, s2, True, True, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
-                )
-            else:
-                nc = compact(
-                    x, h, a, ra2, li, s2, True, False, p0, p1, p2, i0, i1, i2, bx, by, bz, bb
-                )
-            # v_a - v_b, h_b, c_b and b's flag staged in contiguous scratch, so that the signal
-            # loop vectorises (as the density's ``_stage``): near_pairs 13-15% faster (64^3
-            # box, 129 list entries a particle, 1 thread: 1286 against 1528 ns an active
-            # particle, all active; 1549 against 1779 ns, 30%)
-            va0 = v[a, 0]
-            va1 = v[a, 1]
-            va2 = v[a, 2]
-            for t in range(nc):
-                b = bb[t]
-                du0[t] = va0 - v[b, 0]
-                du1[t] = va1 - v[b, 1]
-                du2[t] = va2 - v[b, 2]
-                hb[t] = h[b]
-                cb[t] = cs[b]
-                act[t] = is_active[b]
-            for t in range(nc):
-                dx = bx[t]
-                dy = by[t]
-                dz = bz[t]
-                vdx = du0[t] * dx + du1[t] * dy + du2[t] * dz
-                smu[t], svs[t] = _signal(hb[t], cb[t], dx * dx + dy * dy + dz * dz, ha, vdx, beta)
-            mm = 0.0
-            vm = 0.0
-            for t in range(nc):
-                mm = max(mm, smu[t])
-                vm = max(vm, svs[t])
-            # the inactive ones, in the order of near (that of forces_block's records)
-            m = 0
-            for t in range(nc):
-                cross[base + m] = bb[t]
-                m += 1 if act[t] == 0 else 0
-            nn[ia] = nc
-            cnt[ia] = m
-            maxmu[a] = mm
-            vsmax[a] = vm
-
-
 @njit(cache=True, inline="always")
 def pair_weights(t0c, t1c, t0d, t1d, t_now, tick):
     """The leapfrog weights of a pair's impulse at block event ``t_now`` (integer times, ticks
@@ -377,7 +259,9 @@ def _pair(
 ):
     """Pair term of particle a (its scalars passed in) with neighbour b at separation dx:
     (fr, dua, mu, vs, f, dub) such that a_a += -fr (dx, dy, dz) and du_a/dt += dua, with the
-    signal terms of ``_signal`` (mu from the Monaghan-Gingold viscosity only), and b's side of
+    signal terms of the Courant condition -mu_ab = -hbar v_ab . r_ab / (r^2 + 0.01 hbar^2) for
+    approaching pairs (Monaghan 1992, eq. 4.2; from the Monaghan-Gingold viscosity only) and vs =
+    c_b - beta min(v_ab . rhat_ab, 0), and b's side of
     the same pair: a_b += m_a f (dx, dy, dz), du_b/dt += m_a dub (fr = m_b f); zeros outside
     both kernels. (A caller that takes only a's side leaves b's to dead-code elimination.)"""
     # branch-free (with the switches compile-time constants the pair loop vectorises). At most
@@ -589,7 +473,7 @@ def forces(
     evolve_u,
 ) -> None:
     """Accelerations ``acc``, du/dt ``du`` and the signal maxima ``maxmu``, ``vsmax`` (see
-    ``near_pairs``) of the active particles (in place), from the packed particle array ``q``
+    ``block_pairs``) of the active particles (in place), from the packed particle array ``q``
     (see ``pack``); ``maxlen`` >= the longest list; ``reach`` >= support h of every particle
     (plain differences for a particle at least that far from the periodic walls, see
     ``needs_wrap``; ``lo`` the box's lower corner). Two passes a particle: the neighbours
@@ -618,10 +502,131 @@ def forces(
 
 
 @functools.cache
-def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
-    # ``forces_block`` compiled with the discrete switches constants (see ``_forces_compiled``)
+def _block_pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
+    # ``block_pairs`` compiled with the discrete switches constants (see ``_forces_compiled``)
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
-    def forces_block_kernel(
+    def block_pairs_kernel(
+        active,
+        is_active,
+        q,
+        acc,
+        du,
+        maxmu,
+        vsmax,
+        ub,
+        near,
+        nn,
+        cross,
+        cnt,
+        span,
+        idx,
+        lo,
+        period,
+        reach,
+        maxlen,
+        sigma,
+        support,
+        beta,
+        alpha_u,
+    ):
+        nact = active.shape[0]
+        chunk = 64
+        for ic in prange((nact + chunk - 1) // chunk):
+            bx = np.empty(maxlen)
+            by = np.empty(maxlen)
+            bz = np.empty(maxlen)
+            bb = np.empty(maxlen, dtype=np.int64)
+            smu = np.empty(maxlen)
+            svs = np.empty(maxlen)
+            for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
+                a = active[ia]
+                ha = q[a, H]
+                hainv = q[a, HINV]
+                ga = sigma * _ipow(hainv, dim + 1)
+                ra2 = (support * ha) ** 2
+                if needs_wrap(q, a, lo, period, reach):
+                    nc = _near(q, a, ra2, span, idx, period, support, True, bx, by, bz, bb)
+                else:
+                    nc = _near(q, a, ra2, span, idx, period, support, False, bx, by, bz, bb)
+                base = ub[ia]
+                ax = 0.0
+                ay = 0.0
+                az = 0.0
+                dua = 0.0
+                for t in range(nc):
+                    dx = bx[t]
+                    dy = by[t]
+                    dz = bz[t]
+                    b = bb[t]
+                    fr, dup, mu, vs, _, _ = _pair(
+                        q,
+                        b,
+                        dx,
+                        dy,
+                        dz,
+                        dx * dx + dy * dy + dz * dz,
+                        ha,
+                        hainv,
+                        ga,
+                        ra2,
+                        q[a, RHO],
+                        q[a, PRES],
+                        q[a, CS],
+                        q[a, UINT],
+                        q[a, ALPHA],
+                        q[a, BAL],
+                        q[a, IOR2],
+                        q[a, 3],
+                        q[a, 4],
+                        q[a, 5],
+                        kid,
+                        dim,
+                        sigma,
+                        support,
+                        gradh,
+                        energy_form,
+                        visc_form,
+                        beta,
+                        alpha_u,
+                        conduct,
+                    )
+                    ax -= fr * dx
+                    ay -= fr * dy
+                    az -= fr * dz
+                    dua += dup
+                    smu[t] = mu
+                    svs[t] = vs
+                    # the pairs, in list order (stored here: a loop of their own after this one
+                    # took 12% longer, 64^3 Sedov at t = 0.1, all active, 1 thread)
+                    near[base + t] = b
+                mm = 0.0
+                vm = 0.0
+                for t in range(nc):
+                    mm = max(mm, smu[t])
+                    vm = max(vm, svs[t])
+                # the inactive ones, in the same order
+                m = 0
+                for t in range(nc):
+                    b = bb[t]
+                    cross[base + m] = b
+                    m += 1 - is_active[b]
+                nn[ia] = nc
+                cnt[ia] = m
+                acc[a, 0] = ax
+                acc[a, 1] = ay
+                acc[a, 2] = az
+                du[a] = dua if evolve_u else 0.0
+                maxmu[a] = mm
+                vsmax[a] = vm
+
+    return block_pairs_kernel
+
+
+@functools.cache
+def _block_impulses_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
+    # ``block_impulses`` compiled with the discrete switches constants (see ``_forces_compiled``)
+    @njit(cache=True, parallel=True, fastmath=FASTMATH)
+    def block_impulses_kernel(
         active,
         is_active,
         q,
@@ -648,20 +653,16 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
     ):
         p0, p1, p2, i0, i1, i2 = inverse_periods(period)
         nact = active.shape[0]
-        # the records: of the inactive pairs only when they are fewer than a quarter (measured
-        # on a 64^3 Sedov event of 57 000 active, 5% of their pairs inactive: 25 against 34 ms)
-        npairs = 0
-        for ic in range(nact):
-            npairs += nn[ic]
-        few = 4 * (rec_off[nact] - nact) < npairs if nact else True
+        half = 0.5 * tick
         chunk = 64
         for ich in prange((nact + chunk - 1) // chunk):
-            # scratch for the inactive neighbours' impulses, sized to the chunk's longest list
+            # scratch sized to the chunk's longest list
             lo = ich * chunk
             hi = min(nact, (ich + 1) * chunk)
             m = 1
             for ic in range(lo, hi):
                 m = max(m, nn[ic])
+            sb = np.empty(m, dtype=np.int64)
             sx = np.empty(m)
             sy = np.empty(m)
             sz = np.empty(m)
@@ -669,22 +670,33 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
             su = np.empty(m)
             for ic in range(lo, hi):
                 c = active[ic]
+                t0c = t0[c]
+                t1c = t1[c]
+                base = ub[ic]
+                # the pairs to evaluate again, in list order (branch-free): those whose weight
+                # differs from the one ``pair_weights`` gives when both ends are c's, tau- =
+                # t_now - t0_c and tau+ = t1_c - t_now (d's step began after c's or ends before
+                # c's new one), and the inactive d (their records)
+                k = 0
+                for t in range(nn[ic]):
+                    d = near[base + t]
+                    sb[k] = d
+                    k += 1 if (is_active[d] == 0) | (t0[d] > t0c) | (t1[d] < t1c) else 0
                 mc = q[c, MASS]
                 hc = q[c, H]
                 hcinv = q[c, HINV]
                 gc = sigma * _ipow(hcinv, dim + 1)
                 rc2 = (support * hc) ** 2
-                base = ub[ic]
                 xc0 = q[c, 0]
                 xc1 = q[c, 1]
                 xc2 = q[c, 2]
-                t0c = t0[c]
-                t1c = t1[c]
-                j = rec_off[ic]
-                ax = 0.0
-                ay = 0.0
-                az = 0.0
-                duc = 0.0
+                for t in range(k):
+                    sx[t], sy[t], sz[t] = separation(
+                        xc0, xc1, xc2, q, sb[t], p0, p1, p2, i0, i1, i2
+                    )
+                # sum_d (kappa_c - kappa_cd) F_cd and the same of tau+/2 (c-side impulse terms):
+                # what the weights of c alone counted too much (kappa_c = tick (t_now - t0_c +
+                # t1_c - t_now)/2, with which every pair enters acc and du)
                 ix = 0.0
                 iy = 0.0
                 iz = 0.0
@@ -693,25 +705,18 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
                 oy = 0.0
                 oz = 0.0
                 ou = 0.0
-                # the separations as ``_near`` computed them, then the pair terms (as in ``forces``:
-                # a pair loop without the periodic wrap vectorises)
-                for t in range(nn[ic]):
-                    sx[t], sy[t], sz[t] = separation(
-                        xc0, xc1, xc2, q, near[base + t], p0, p1, p2, i0, i1, i2
-                    )
-                for t in range(nn[ic]):
-                    d = near[base + t]
+                for t in range(k):
+                    d = sb[t]
                     dx = sx[t]
                     dy = sy[t]
                     dz = sz[t]
-                    r2 = dx * dx + dy * dy + dz * dz
                     fr, dup, _, _, fab, dub = _pair(
                         q,
                         d,
                         dx,
                         dy,
                         dz,
-                        r2,
+                        dx * dx + dy * dy + dz * dz,
                         hc,
                         hcinv,
                         gc,
@@ -737,59 +742,121 @@ def _forces_block_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, co
                         alpha_u,
                         conduct,
                     )
-                    ax -= fr * dx
-                    ay -= fr * dy
-                    az -= fr * dz
-                    duc += dup
-                    kap, half_p = pair_weights(t0c, t1c, t0[d], t1[d], t_now, tick)
-                    ix -= kap * fr * dx
-                    iy -= kap * fr * dy
-                    iz -= kap * fr * dz
-                    iu += kap * dup
-                    ox -= half_p * fr * dx
-                    oy -= half_p * fr * dy
-                    oz -= half_p * fr * dz
-                    ou += half_p * dup
+                    wo = half * float(max(t1c - t1[d], 0))
+                    wi = wo + half * float(max(t0[d] - t0c, 0))
+                    ix += wi * fr * dx
+                    iy += wi * fr * dy
+                    iz += wi * fr * dz
+                    iu -= wi * dup
+                    ox += wo * fr * dx
+                    oy += wo * fr * dy
+                    oz += wo * fr * dz
+                    ou -= wo * dup
                     # d's side of the pair, its rates m_c f (dx, dy, dz) and m_c dub, to scratch
                     # (this loop vectorises); the records of the inactive d after it (their
                     # weights kappa, tau+/2 are applied by scatter_impulses)
                     sf[t] = mc * fab
                     su[t] = mc * dub
-                if few:
-                    # few inactive pairs: those only (a branch mostly not taken)
-                    for t in range(nn[ic]):
-                        if is_active[near[base + t]] == 0:
-                            rec[j, 0] = sf[t] * sx[t]
-                            rec[j, 1] = sf[t] * sy[t]
-                            rec[j, 2] = sf[t] * sz[t]
-                            rec[j, 3] = su[t]
-                            j += 1
-                else:
-                    for t in range(nn[ic]):
-                        # branch-free (is_active is unpredictable): every pair is written, the
-                        # next one overwrites an active d's (each row has room for one more)
-                        rec[j, 0] = sf[t] * sx[t]
-                        rec[j, 1] = sf[t] * sy[t]
-                        rec[j, 2] = sf[t] * sz[t]
-                        rec[j, 3] = su[t]
-                        j += 1 - is_active[near[base + t]]
-                acc[c, 0] = ax
-                acc[c, 1] = ay
-                acc[c, 2] = az
-                du[c] = duc if evolve_u else 0.0
-                dv[c, 0] = ix
-                dv[c, 1] = iy
-                dv[c, 2] = iz
-                dv_open[c, 0] = ox
-                dv_open[c, 1] = oy
-                dv_open[c, 2] = oz
-                du_imp[c] = iu if evolve_u else 0.0
-                du_open[c] = ou if evolve_u else 0.0
+                j = rec_off[ic]
+                for t in range(k):
+                    # branch-free (is_active is unpredictable): every pair is written, the
+                    # next one overwrites an active d's (each row has room for one more)
+                    rec[j, 0] = sf[t] * sx[t]
+                    rec[j, 1] = sf[t] * sy[t]
+                    rec[j, 2] = sf[t] * sz[t]
+                    rec[j, 3] = su[t]
+                    j += 1 - is_active[sb[t]]
+                # c's impulses: sum_d kappa_cd F_cd = kappa_c acc_c - the above
+                wc = half * float(t1c - t0c)
+                wp = half * float(t1c - t_now)
+                dv[c, 0] = wc * acc[c, 0] + ix
+                dv[c, 1] = wc * acc[c, 1] + iy
+                dv[c, 2] = wc * acc[c, 2] + iz
+                dv_open[c, 0] = wp * acc[c, 0] + ox
+                dv_open[c, 1] = wp * acc[c, 1] + oy
+                dv_open[c, 2] = wp * acc[c, 2] + oz
+                du_imp[c] = wc * du[c] + iu if evolve_u else 0.0
+                du_open[c] = wp * du[c] + ou if evolve_u else 0.0
 
-    return forces_block_kernel
+    return block_impulses_kernel
 
 
-def forces_block(
+def block_pairs(
+    active,
+    is_active,
+    q,
+    acc,
+    du,
+    maxmu,
+    vsmax,
+    ub,
+    near,
+    nn,
+    cross,
+    cnt,
+    span,
+    idx,
+    lo,
+    period,
+    reach,
+    maxlen,
+    kid,
+    dim,
+    sigma,
+    support,
+    gradh,
+    energy_form,
+    visc_form,
+    beta,
+    alpha_u,
+    evolve_u,
+) -> None:
+    """First pass of a block-timestep event (``block_impulses`` the second): for every active
+    a = active[i], from the packed rows ``q`` (``pack``) and its list (span, idx; ``lo``,
+    ``period``, ``reach``, ``maxlen`` as for ``forces``), in place:
+
+    - its neighbours within either kernel to near[ub[i]:ub[i] + nn[i]], in list order (``ub``:
+      offsets of the active lists' lengths, an upper bound), the inactive ones of them
+      (``is_active``, one uint8 a particle), in that order, to cross[ub[i]:ub[i] + cnt[i]];
+    - its rates ``acc``, ``du`` (sum_b of the pair terms, as ``forces``);
+    - the signal maxima maxmu[a] = max_b -mu_ab, vsmax[a] = max_b (c_b - beta min(v_ab . rhat_ab,
+      0)) over those neighbours (as ``forces`` returns them; ``lucy.timestepping.signal_speed``
+      makes the Courant speed of them).
+
+    Nothing here depends on the new steps, which these give: one pass serves the steps and the
+    forces (two before: the short lists and signals, then the forces once the steps were set;
+    64^3 Sedov at t = 0.1, all active, 2 threads: 0.27 s against 0.32 s for both passes)."""
+    conduct = bool(alpha_u > 0.0 and evolve_u)
+    _block_pairs_compiled(
+        int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
+    )(
+        active,
+        # as uint8: a bool array read in the loop nest keeps the pair loop from vectorising
+        is_active.view(np.uint8),
+        q,
+        acc,
+        du,
+        maxmu,
+        vsmax,
+        ub,
+        near,
+        nn,
+        cross,
+        cnt,
+        span,
+        idx.view(np.uint32),
+        lo,
+        period,
+        reach,
+        maxlen,
+        sigma,
+        support,
+        beta,
+        alpha_u,
+    )
+
+
+def block_impulses(
     active,
     is_active,
     q,
@@ -820,26 +887,30 @@ def forces_block(
     alpha_u,
     evolve_u,
 ) -> None:
-    """Pair impulses of a block-timestep event at integer time ``t_now``.
+    """Pair impulses of a block-timestep event at integer time ``t_now``, once the active
+    particles have their new steps and ``block_pairs`` their pairs (near, ub, nn) and rates
+    (``acc``, ``du``).
 
     A pair (c, d) is due when one of the two is active (``is_active``); it then gives c the
     velocity impulse kappa_cd m_d F_cd and d the opposite one, where the pair's leapfrog
     weight kappa_cd = (tau- + tau+)/2 holds the time since the pair's last event,
     tau- = t_now - max(t0_c, t0_d), and to its next, tau+ = min(t1_c, t1_d) - t_now (ticks of
-    ``tick`` time units; t0/t1 are the current step bounds, t1 already updated for the new step
-    of the active particles). Every due pair is evaluated in the row of an active particle c:
-    ``dv`` and ``du_imp`` get c's impulses, ``dv_open``/``du_open`` their opening halves
-    (tau+ / 2), ``acc``/``du`` its full rates; the rates of an inactive d from the pair (d's
-    side of ``_pair``: dv/dt, du/dt) go to the records rec[rec_off[i] + j], j counting the
-    inactive entries of c's list of ``near_pairs`` (near, ub, nn; in the order of its
-    ``cross``), for ``scatter_impulses`` (which weights them); rec_off[i + 1] - rec_off[i] must
-    exceed that count by one."""
+    ``tick`` time units; t0/t1 the current step bounds, t1 already updated for the new step
+    of the active particles: ``pair_weights``). Every due pair is counted in the row of an
+    active particle c: ``dv`` and ``du_imp`` get c's impulses, ``dv_open``/``du_open`` their
+    opening halves (tau+ / 2). Most pairs have c's own weights (tau- = t_now - t0_c, tau+ =
+    t1_c - t_now), so c's sums start from kappa_c acc_c and only the pairs with other weights
+    (d's step began after c's or ends before c's new one) and the inactive ones are evaluated
+    again (64^3 Sedov: ~20% of the pairs of the events with more than 65 000 active, ~35%
+    between 5 000 and 65 000): the rates of an inactive d from the pair (d's side of
+    ``_pair``: dv/dt, du/dt) go to the records rec[rec_off[i] + j], j counting the inactive
+    entries of c's list (in the order of ``block_pairs``' ``cross``), for ``scatter_impulses``
+    (which weights them); rec_off[i + 1] - rec_off[i] must exceed that count by one."""
     conduct = bool(alpha_u > 0.0 and evolve_u)
-    _forces_block_compiled(
+    _block_impulses_compiled(
         int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
     )(
         active,
-        # as uint8: a bool array read in the loop nest keeps the pair loop from vectorising
         is_active.view(np.uint8),
         q,
         t0,
@@ -853,7 +924,7 @@ def forces_block(
         du_imp,
         du_open,
         ub,
-        near,
+        near.view(np.uint32),
         nn,
         rec_off,
         rec,
@@ -886,8 +957,8 @@ def scatter_impulses(
     threads,
 ):
     """The impulses of the inactive particles ``touched`` (ascending): the sums of their
-    records from ``forces_block`` (the record rec_off[i] + m is that of the pair of active[i]
-    and cross[ub[i] + m]), each weighted as ``forces_block`` weights the pair (kappa, tau+/2)
+    records from ``block_impulses`` (the record rec_off[i] + m is that of the pair of active[i]
+    and cross[ub[i] + m]), each weighted with the pair's ``pair_weights`` (kappa, tau+/2)
     and summed in record order: the result does not depend on the threads (each thread takes
     the particles of one range of indices and reads every record; ``threads``: how many)."""
     nrec = rec_off[cnt.shape[0]] if cnt.shape[0] else 0
