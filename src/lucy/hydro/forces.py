@@ -54,6 +54,11 @@ CS, ALPHA, BAL, UINT = 12, 13, 14, 15
 NPACK = 16
 
 
+# the short lists' arguments of the pair loop where it makes none (``forces``): not read
+_NO_FLAGS = np.zeros(1, dtype=np.uint8)
+_NO_LISTS = tuple(np.zeros(1, dtype=t) for t in (np.int64, np.int32, np.int64, np.int32, np.int64))
+
+
 def empty_pack(n: int) -> np.ndarray:
     """An uninitialised (n, NPACK) array whose rows start on 64-byte boundaries."""
     buf = np.empty(n * NPACK + 8)
@@ -342,112 +347,6 @@ def _pair(
     return mb * fr, dua * inside, mu * inside, vs * inside, fr, dub * inside
 
 
-@functools.cache
-def _forces_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
-    # ``forces`` compiled with the kernel id and the discrete switches constants (closure), so that
-    # w_dw inlines branch-free and the pair loop carries no run-time switch; compiled (or loaded
-    # from numba's cache, which keys each copy by these values) on first use of each setting
-    @njit(cache=True, parallel=True, fastmath=FASTMATH)
-    def forces_kernel(
-        active,
-        q,
-        acc,
-        du,
-        maxmu,
-        vsmax,
-        span,
-        idx,
-        lo,
-        period,
-        reach,
-        maxlen,
-        sigma,
-        support,
-        beta,
-        alpha_u,
-    ):
-        nact = active.shape[0]
-        chunk = 64
-        for ic in prange((nact + chunk - 1) // chunk):
-            bx = np.empty(maxlen)
-            by = np.empty(maxlen)
-            bz = np.empty(maxlen)
-            bb = np.empty(maxlen, dtype=np.int64)
-            smu = np.empty(maxlen)
-            svs = np.empty(maxlen)
-            for ia in range(ic * chunk, min(nact, (ic + 1) * chunk)):
-                a = active[ia]
-                ha = q[a, H]
-                hainv = q[a, HINV]
-                ga = sigma * _ipow(hainv, dim + 1)
-                ra2 = (support * ha) ** 2
-                if needs_wrap(q, a, lo, period, reach):
-                    nc = _near(q, a, ra2, span, idx, period, support, True, bx, by, bz, bb)
-                else:
-                    nc = _near(q, a, ra2, span, idx, period, support, False, bx, by, bz, bb)
-                ax = 0.0
-                ay = 0.0
-                az = 0.0
-                dua = 0.0
-                mm = 0.0
-                vm = 0.0
-                for t in range(nc):
-                    dx = bx[t]
-                    dy = by[t]
-                    dz = bz[t]
-                    fr, dup, mu, vs, _, _ = _pair(
-                        q,
-                        bb[t],
-                        dx,
-                        dy,
-                        dz,
-                        dx * dx + dy * dy + dz * dz,
-                        ha,
-                        hainv,
-                        ga,
-                        ra2,
-                        q[a, RHO],
-                        q[a, PRES],
-                        q[a, CS],
-                        q[a, UINT],
-                        q[a, ALPHA],
-                        q[a, BAL],
-                        q[a, IOR2],
-                        q[a, 3],
-                        q[a, 4],
-                        q[a, 5],
-                        kid,
-                        dim,
-                        sigma,
-                        support,
-                        gradh,
-                        energy_form,
-                        visc_form,
-                        beta,
-                        alpha_u,
-                        conduct,
-                    )
-                    ax -= fr * dx
-                    ay -= fr * dy
-                    az -= fr * dz
-                    dua += dup
-                    # the signal terms to scratch, their maxima after the loop: a max reduction
-                    # (without fast-math's no-NaN flag) keeps the pair loop from vectorising
-                    smu[t] = mu
-                    svs[t] = vs
-                for t in range(nc):
-                    mm = max(mm, smu[t])
-                    vm = max(vm, svs[t])
-                acc[a, 0] = ax
-                acc[a, 1] = ay
-                acc[a, 2] = az
-                du[a] = dua if evolve_u else 0.0
-                maxmu[a] = mm
-                vsmax[a] = vm
-
-    return forces_kernel
-
-
 def forces(
     active,
     q,
@@ -479,15 +378,24 @@ def forces(
     ``needs_wrap``; ``lo`` the box's lower corner). Two passes a particle: the neighbours
     within either kernel (``_near``), then the pair terms of those only."""
     conduct = bool(alpha_u > 0.0 and evolve_u)
-    _forces_compiled(
-        int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
+    _pairs_compiled(
+        int(kid),
+        int(dim),
+        bool(gradh),
+        int(energy_form),
+        int(visc_form),
+        bool(evolve_u),
+        conduct,
+        False,
     )(
         active,
+        _NO_FLAGS,
         q,
         acc,
         du,
         maxmu,
         vsmax,
+        *_NO_LISTS,
         span,
         idx.view(np.uint32),
         lo,
@@ -502,10 +410,13 @@ def forces(
 
 
 @functools.cache
-def _block_pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
-    # ``block_pairs`` compiled with the discrete switches constants (see ``_forces_compiled``)
+def _pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct, lists):
+    # the pair loop of ``forces`` (``lists`` False) and ``block_pairs`` (True: with the short
+    # lists), compiled with the kernel id and the discrete switches constants (closure), so that
+    # w_dw inlines branch-free and the pair loop carries no run-time switch; compiled (or loaded
+    # from numba's cache, which keys each copy by these values) on first use of each setting
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
-    def block_pairs_kernel(
+    def pairs_kernel(
         active,
         is_active,
         q,
@@ -548,7 +459,7 @@ def _block_pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, con
                     nc = _near(q, a, ra2, span, idx, period, support, True, bx, by, bz, bb)
                 else:
                     nc = _near(q, a, ra2, span, idx, period, support, False, bx, by, bz, bb)
-                base = ub[ia]
+                base = ub[ia] if lists else 0
                 ax = 0.0
                 ay = 0.0
                 az = 0.0
@@ -594,24 +505,28 @@ def _block_pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, con
                     ay -= fr * dy
                     az -= fr * dz
                     dua += dup
+                    # the signal terms to scratch, their maxima after the loop: a max reduction
+                    # (without fast-math's no-NaN flag) keeps the pair loop from vectorising
                     smu[t] = mu
                     svs[t] = vs
-                    # the pairs, in list order (stored here: a loop of their own after this one
-                    # took 12% longer, 64^3 Sedov at t = 0.1, all active, 1 thread)
-                    near[base + t] = b
+                    if lists:
+                        # the pairs, in list order (stored here: a loop of their own after this
+                        # one took 12% longer, 64^3 Sedov at t = 0.1, all active, 1 thread)
+                        near[base + t] = b
                 mm = 0.0
                 vm = 0.0
                 for t in range(nc):
                     mm = max(mm, smu[t])
                     vm = max(vm, svs[t])
-                # the inactive ones, in the same order
-                m = 0
-                for t in range(nc):
-                    b = bb[t]
-                    cross[base + m] = b
-                    m += 1 - is_active[b]
-                nn[ia] = nc
-                cnt[ia] = m
+                if lists:
+                    # the inactive ones, in the same order
+                    m = 0
+                    for t in range(nc):
+                        b = bb[t]
+                        cross[base + m] = b
+                        m += 1 - is_active[b]
+                    nn[ia] = nc
+                    cnt[ia] = m
                 acc[a, 0] = ax
                 acc[a, 1] = ay
                 acc[a, 2] = az
@@ -619,12 +534,12 @@ def _block_pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, con
                 maxmu[a] = mm
                 vsmax[a] = vm
 
-    return block_pairs_kernel
+    return pairs_kernel
 
 
 @functools.cache
 def _block_impulses_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct):
-    # ``block_impulses`` compiled with the discrete switches constants (see ``_forces_compiled``)
+    # ``block_impulses`` compiled with the discrete switches constants (see ``_pairs_compiled``)
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def block_impulses_kernel(
         active,
@@ -827,8 +742,15 @@ def block_pairs(
     forces (two before: the short lists and signals, then the forces once the steps were set;
     64^3 Sedov at t = 0.1, all active, 2 threads: 0.27 s against 0.32 s for both passes)."""
     conduct = bool(alpha_u > 0.0 and evolve_u)
-    _block_pairs_compiled(
-        int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
+    _pairs_compiled(
+        int(kid),
+        int(dim),
+        bool(gradh),
+        int(energy_form),
+        int(visc_form),
+        bool(evolve_u),
+        conduct,
+        True,
     )(
         active,
         # as uint8: a bool array read in the loop nest keeps the pair loop from vectorising
