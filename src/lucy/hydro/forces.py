@@ -377,17 +377,7 @@ def forces(
     (plain differences for a particle at least that far from the periodic walls, see
     ``needs_wrap``; ``lo`` the box's lower corner). Two passes a particle: the neighbours
     within either kernel (``_near``), then the pair terms of those only."""
-    conduct = bool(alpha_u > 0.0 and evolve_u)
-    _pairs_compiled(
-        int(kid),
-        int(dim),
-        bool(gradh),
-        int(energy_form),
-        int(visc_form),
-        bool(evolve_u),
-        conduct,
-        False,
-    )(
+    _pairs_compiled(*_switches(kid, dim, gradh, energy_form, visc_form, alpha_u, evolve_u), False)(
         active,
         _NO_FLAGS,
         q,
@@ -406,6 +396,22 @@ def forces(
         support,
         beta,
         alpha_u,
+    )
+
+
+def _switches(kid, dim, gradh, energy_form, visc_form, alpha_u, evolve_u) -> tuple:
+    """The compile-time constants of the pair loops (``_pairs_compiled``,
+    ``_block_impulses_compiled``) as plain ints and bools: (kid, dim, gradh, energy_form,
+    visc_form, evolve_u, conduct), conductivity on where alpha_u > 0 with an evolved u."""
+    conduct = bool(alpha_u > 0.0 and evolve_u)
+    return (
+        int(kid),
+        int(dim),
+        bool(gradh),
+        int(energy_form),
+        int(visc_form),
+        bool(evolve_u),
+        conduct,
     )
 
 
@@ -741,17 +747,7 @@ def block_pairs(
     Nothing here depends on the new steps, which these give: one pass serves the steps and the
     forces (two before: the short lists and signals, then the forces once the steps were set;
     64^3 Sedov at t = 0.1, all active, 2 threads: 0.27 s against 0.32 s for both passes)."""
-    conduct = bool(alpha_u > 0.0 and evolve_u)
-    _pairs_compiled(
-        int(kid),
-        int(dim),
-        bool(gradh),
-        int(energy_form),
-        int(visc_form),
-        bool(evolve_u),
-        conduct,
-        True,
-    )(
+    _pairs_compiled(*_switches(kid, dim, gradh, energy_form, visc_form, alpha_u, evolve_u), True)(
         active,
         # as uint8: a bool array read in the loop nest keeps the pair loop from vectorising
         is_active.view(np.uint8),
@@ -828,9 +824,8 @@ def block_impulses(
     ``_pair``: dv/dt, du/dt) go to the records rec[rec_off[i] + j], j counting the inactive
     entries of c's list (in the order of ``block_pairs``' ``cross``), for ``scatter_impulses``
     (which weights them); rec_off[i + 1] - rec_off[i] must exceed that count by one."""
-    conduct = bool(alpha_u > 0.0 and evolve_u)
     _block_impulses_compiled(
-        int(kid), int(dim), bool(gradh), int(energy_form), int(visc_form), bool(evolve_u), conduct
+        *_switches(kid, dim, gradh, energy_form, visc_form, alpha_u, evolve_u)
     )(
         active,
         is_active.view(np.uint8),
