@@ -399,6 +399,66 @@ def forces(
     )
 
 
+@njit(cache=True, inline="always")
+def _pair_of(
+    q,
+    a,
+    b,
+    dx,
+    dy,
+    dz,
+    r2,
+    ha,
+    hainv,
+    ga,
+    ra2,
+    kid,
+    dim,
+    sigma,
+    support,
+    gradh,
+    energy_form,
+    visc_form,
+    beta,
+    alpha_u,
+    conduct,
+):
+    """``_pair`` of particle a (its row of ``q``; ha, 1/ha, sigma/ha^(d+1) and (support ha)^2
+    given) with neighbour b: the call every pair loop makes."""
+    return _pair(
+        q,
+        b,
+        dx,
+        dy,
+        dz,
+        r2,
+        ha,
+        hainv,
+        ga,
+        ra2,
+        q[a, RHO],
+        q[a, PRES],
+        q[a, CS],
+        q[a, UINT],
+        q[a, ALPHA],
+        q[a, BAL],
+        q[a, IOR2],
+        q[a, 3],
+        q[a, 4],
+        q[a, 5],
+        kid,
+        dim,
+        sigma,
+        support,
+        gradh,
+        energy_form,
+        visc_form,
+        beta,
+        alpha_u,
+        conduct,
+    )
+
+
 def _switches(kid, dim, gradh, energy_form, visc_form, alpha_u, evolve_u) -> tuple:
     """The compile-time constants of the pair loops (``_pairs_compiled``,
     ``_block_impulses_compiled``) as plain ints and bools: (kid, dim, gradh, energy_form,
@@ -475,8 +535,9 @@ def _pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct, 
                     dy = by[t]
                     dz = bz[t]
                     b = bb[t]
-                    fr, dup, mu, vs, _, _ = _pair(
+                    fr, dup, mu, vs, _, _ = _pair_of(
                         q,
+                        a,
                         b,
                         dx,
                         dy,
@@ -486,16 +547,6 @@ def _pairs_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, conduct, 
                         hainv,
                         ga,
                         ra2,
-                        q[a, RHO],
-                        q[a, PRES],
-                        q[a, CS],
-                        q[a, UINT],
-                        q[a, ALPHA],
-                        q[a, BAL],
-                        q[a, IOR2],
-                        q[a, 3],
-                        q[a, 4],
-                        q[a, 5],
                         kid,
                         dim,
                         sigma,
@@ -631,8 +682,9 @@ def _block_impulses_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, 
                     dx = sx[t]
                     dy = sy[t]
                     dz = sz[t]
-                    fr, dup, _, _, fab, dub = _pair(
+                    fr, dup, _, _, fab, dub = _pair_of(
                         q,
+                        c,
                         d,
                         dx,
                         dy,
@@ -642,16 +694,6 @@ def _block_impulses_compiled(kid, dim, gradh, energy_form, visc_form, evolve_u, 
                         hcinv,
                         gc,
                         rc2,
-                        q[c, RHO],
-                        q[c, PRES],
-                        q[c, CS],
-                        q[c, UINT],
-                        q[c, ALPHA],
-                        q[c, BAL],
-                        q[c, IOR2],
-                        q[c, 3],
-                        q[c, 4],
-                        q[c, 5],
                         kid,
                         dim,
                         sigma,
