@@ -1,4 +1,4 @@
-"""Benchmark ``lucy.render``: column density of a jittered lattice onto a square image.
+"""Benchmark ``lucy.analysis.render``: column density of a jittered lattice onto a square image.
 
 Builds an n^3 lattice in the unit periodic box (jittered by 0.2 of the spacing, m = 1/N,
 rho = 1, h = hfact * (m/rho)^(1/3) with hfact = 1.2, i.e. ~58 neighbours for the cubic kernel),
@@ -27,7 +27,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from lucy.render import render
+from lucy.analysis.render import render
 
 
 def lattice(n: int, hfact: float = 1.2, jitter: float = 0.2, seed: int = 0):
@@ -49,7 +49,7 @@ def sedov_snapshot(path: Path, n: int) -> int:
     """The 3D Sedov setup at n^3 as a snapshot (t = 0, rho = ambient); returns N."""
     from lucy.config import load_config
     from lucy.io import write_snapshot
-    from lucy.simulation import make_initial_conditions
+    from lucy.run.simulation import make_initial_conditions
 
     cfg = load_config("sedov", [f"initial_conditions.n={n}"])
     particles, box = make_initial_conditions(cfg)

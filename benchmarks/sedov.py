@@ -88,8 +88,8 @@ class Lockstep:
 def run(
     n: int, t_end: float, stepping: str, events: bool = False, lock: Lockstep | None = None
 ) -> dict:
+    from lucy.run.simulation import Simulation
     from lucy.setups import sedov
-    from lucy.simulation import Simulation
     from lucy.verify.sedov import measure
 
     if lock is not None:

@@ -34,7 +34,7 @@ def _rss_bytes() -> int:
 
 
 def make_sim(n: int, seed: int = 1):
-    from lucy.simulation import Simulation
+    from lucy.run.simulation import Simulation
 
     cfg = {
         "initial_conditions": {
@@ -78,7 +78,7 @@ def warmed_sim(n: int):
 def worker(n: int, threads: int, steps: int, windows: int = 3, step_only: bool = False) -> dict:
     import numba
 
-    from lucy.neighbours import pairs_within_support
+    from lucy.domain.neighbours import pairs_within_support
 
     numba.set_num_threads(threads)
     # compile (or load from cache) on a tiny box first, so that timings below exclude it

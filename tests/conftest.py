@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lucy.box import Box
 from lucy.config import load_config
-from lucy.particles import Particles
-from lucy.simulation import Simulation
+from lucy.domain.box import Box
+from lucy.run.simulation import Simulation
+from lucy.state.particles import Particles
 
 
 def make_config(setup: dict | None = None, **sections) -> dict:

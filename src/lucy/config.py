@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError
-from .kernels import KERNELS, canonical_name
+from lucy.errors import InputError
+from lucy.physics.kernels import KERNELS, canonical_name
 
 EXAMPLES_DIR = Path(__file__).parent / "examples"
 
@@ -41,7 +41,7 @@ class HydroConfig:
     gamma: float = 5.0 / 3.0  # adiabatic index (ideal gas)
     eos: str = "ideal"  # "ideal" | "isothermal"
     cs: float = 1.0  # isothermal sound speed [L/T]
-    kernel: str = "cubic"  # see lucy.kernels.KERNELS (aliases M4, M5, M6, C2, C4, C6)
+    kernel: str = "cubic"  # see lucy.physics.kernels.KERNELS (aliases M4, M5, M6, C2, C4, C6)
     hfact: float = 1.2  # h = hfact (m/rho)^(1/d)
     h_mode: str = "grad-h"  # "grad-h" | "evolve" | "fixed"
     density: str = "summation"  # "summation" | "continuity"
@@ -122,6 +122,19 @@ class UnitsConfig:
 
 
 @dataclass(frozen=True)
+class ExternalConfig:
+    """``[external]``: external forces (``lucy.physics.external``): a constant body force
+    ``gravity`` [L/T^2] (three components) and a softened point mass ``point_mass`` [M] at
+    ``point_position`` [L] with Plummer softening ``point_softening`` [L]; ``G`` in code units."""
+
+    gravity: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    point_mass: float = 0.0
+    point_position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    point_softening: float = 0.0
+    G: float = 1.0
+
+
+@dataclass(frozen=True)
 class ICConfig:
     """``[initial_conditions]``: ``file`` (HDF5) or ``setup`` plus the setup's own keys."""
 
@@ -143,6 +156,7 @@ class Config:
     output: OutputConfig = OutputConfig()
     neighbours: NeighbourConfig = NeighbourConfig()
     units: UnitsConfig = UnitsConfig()
+    external: ExternalConfig = ExternalConfig()
     source: str = "<config>"  # file the config came from
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
@@ -172,6 +186,7 @@ SECTIONS: dict[str, type] = {
     "output": OutputConfig,
     "neighbours": NeighbourConfig,
     "units": UnitsConfig,
+    "external": ExternalConfig,
 }
 
 CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
@@ -420,8 +435,19 @@ def load_config(
     return _build(raw, src, base_dir, over_keys)
 
 
+#: the built-in setups' config tables: name -> the dataclass of its ``[initial_conditions]``
+#: keys; each setup registers itself (``register_setup``, from ``lucy.setups``), so that this
+#: module imports no setup (setups import config types: no cycle)
+SETUP_PARAMS: dict[str, type] = {}
+
+
+def register_setup(name: str, params: type) -> None:
+    """Make ``setup = name`` a valid ``[initial_conditions]`` with the keys of ``params``."""
+    SETUP_PARAMS[name] = params
+
+
 def _build(raw: dict[str, Any], src: str, base_dir: Path, over: set[tuple[str, str]]) -> Config:
-    from .setups import SETUPS  # late import: setups import config types
+    SETUPS = SETUP_PARAMS  # (filled when ``lucy`` is imported: see lucy/__init__.py)
 
     def source_of(section: str, key: str | None = None) -> str:
         if key is not None and (section, key) in over:
@@ -505,6 +531,29 @@ def _build(raw: dict[str, Any], src: str, base_dir: Path, over: set[tuple[str, s
                 value=out.dt,
             )
 
+    ext: ExternalConfig = sections["external"]
+    for key in ("gravity", "point_position"):
+        vec = getattr(ext, key)
+        if len(vec) != 3:
+            raise InputError(
+                "must be a list of 3 numbers",
+                file=source_of("external", key),
+                key=f"[external] {key}",
+                value=vec,
+            )
+    for key in ("point_mass", "point_softening"):
+        if getattr(ext, key) < 0.0:
+            raise InputError(
+                "must be >= 0",
+                file=source_of("external", key),
+                key=f"[external] {key}",
+                value=getattr(ext, key),
+            )
+    if ext.G <= 0.0:
+        raise InputError(
+            "must be > 0", file=source_of("external", "G"), key="[external] G", value=ext.G
+        )
+
     ic_raw = dict(raw.get("initial_conditions", {}))
     ic_src = src
     if "file" in ic_raw and "setup" in ic_raw:
@@ -544,7 +593,7 @@ def _build(raw: dict[str, Any], src: str, base_dir: Path, over: set[tuple[str, s
                 key="[initial_conditions] setup",
                 value=name,
             )
-        params = build_section(SETUPS[name].Params, ic_raw, "initial_conditions", ic_src)
+        params = build_section(SETUPS[name], ic_raw, "initial_conditions", ic_src)
         ic = ICConfig(setup=name, params=dataclasses.asdict(params))
     else:
         raise InputError("needs either file or setup", file=src, key="[initial_conditions]")

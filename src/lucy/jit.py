@@ -23,14 +23,36 @@ list-walking sum 7x faster, ``mark_touched`` 4-6x, the density pass 13%. Not in 
 vectorises with gathers: there 32-bit signed indices are what the gather takes, unsigned ones
 cost 64-bit index gathers (measured 25% slower in a block-step pair loop; the pair loops now
 read their neighbours from int64 scratch that the scalar loop before them fills). In
-``lucy.hydro.forces._near`` the list is an unsigned view indexed from span[a, 0] (the index
+``lucy.physics.hydro.forces._near`` the list is an unsigned view indexed from span[a, 0] (the index
 wrapped, the entries not): a view of a's list there, signed or not, keeps the force loop after
 it (inlined in the same function) from vectorising (1.4x slower, 64^3), as did a loop over the
 axes in ``needs_wrap`` before it; the density walks them unsigned through its ``_stage``
-(``lucy.hydro.forces.compact``), and ``assign_steps`` and ``block_impulses`` read the block
+(``lucy.physics.hydro.forces.compact``), and ``assign_steps`` and ``block_impulses`` read the block
 steps' short lists (which ``block_pairs`` writes) through an unsigned view.
 """
 
 from __future__ import annotations
 
+from numba import njit
+
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
+
+# -- inline helpers shared by the compiled loops -------------------------------------------
+@njit(cache=True, inline="always")
+def index_parts(touched, threads, work):
+    """How many ranges of particle indices ``touched`` (ascending) is split into: one a thread,
+    each with at least 4096 units of ``work`` (one range when there is none)."""
+    return max(1, min(threads, work // 4096)) if touched.shape[0] else 1
+
+
+@njit(cache=True, inline="always")
+def index_range(touched, part, parts):
+    """(first, end) positions in ``touched`` and the particle indices [lo, hi) of range ``part``
+    of ``parts``: a thread that owns the range may write those particles' sums alone."""
+    nt = touched.shape[0]
+    first = part * nt // parts
+    end = (part + 1) * nt // parts
+    lo = touched[first] if nt else 0
+    hi = touched[end] if part + 1 < parts else 1 << 62
+    return first, end, lo, hi

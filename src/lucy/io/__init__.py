@@ -2,16 +2,20 @@
 
 from lucy.io.snapshot import (
     Snapshot,
+    kernel_gamma,
     load_snapshot,
     read_initial_conditions,
+    read_initial_state,
     read_snapshot,
     write_snapshot,
 )
 
 __all__ = [
     "Snapshot",
+    "kernel_gamma",
     "load_snapshot",
     "read_initial_conditions",
+    "read_initial_state",
     "read_snapshot",
     "write_snapshot",
 ]

@@ -7,7 +7,7 @@ so the previous one survives until the new one is whole.
 Layout:
 
 ``/state/<key>`` (datasets)
-    one per entry of :meth:`lucy.simulation.Simulation.state_dict` (keys such as
+    one per entry of :meth:`lucy.run.simulation.Simulation.state_dict` (keys such as
     ``particles/x``, ``nlist/x0``, ``time``), arrays in their in-memory order and dtype,
     scalars as 0-d datasets with the attribute ``kind = "scalar"``.
 ``/`` (attributes)
@@ -33,12 +33,18 @@ import h5py
 import numpy as np
 
 FORMAT = "lucy-checkpoint"
-VERSION = 2  # 2: neighbour lists as span (N, 2) and lazy-build fields
+#: the format version: 2, neighbour lists as span (N, 2) and lazy-build fields (to 5cf54a6);
+#: 3, particle types (``particles/ptype``), e_pot in the energies (``_e0``), force modules
+VERSION = 3
 _NAME = re.compile(r"^checkpoint_(\d+)\.h5$")
 
 
 class CheckpointError(ValueError):
     """A checkpoint file that cannot be used (truncated, corrupted, not a checkpoint)."""
+
+
+class CheckpointVersionError(CheckpointError):
+    """A whole checkpoint of another format version: refused, not skipped as corrupt."""
 
 
 @dataclass
@@ -112,7 +118,7 @@ def write_checkpoint(
     The file appears (or replaces an older one) only once complete and on disk; on any error,
     including KeyboardInterrupt, the temporary file is removed and ``path`` is untouched.
     """
-    from .snapshot import _fsync_dir, _fsync_path, _json_default
+    from lucy.io.snapshot import _fsync_dir, _fsync_path, _json_default
 
     path = Path(path)
     config_json = json.dumps(config, default=_json_default, sort_keys=True)
@@ -162,8 +168,18 @@ def read_checkpoint(path: str | os.PathLike) -> Checkpoint:
         with h5py.File(path, "r") as f:
             if _text(f.attrs.get("format", "")) != FORMAT:
                 raise CheckpointError("not a lucy checkpoint")
-            if int(f.attrs.get("version", -1)) != VERSION:
-                raise CheckpointError(f"unsupported checkpoint version {f.attrs.get('version')}")
+            version = int(f.attrs.get("version", -1))
+            if version != VERSION:
+                raise CheckpointVersionError(
+                    f"{path.name} has checkpoint format version {version}, this lucy reads "
+                    f"version {VERSION}"
+                    + (
+                        " (version 2: lucy before particle types and force modules, 5cf54a6)"
+                        if version == 2
+                        else ""
+                    )
+                    + ": start the run again, or finish it with the lucy that wrote it"
+                )
             meta = {
                 k: (_text(v) if isinstance(v, bytes | str) else np.asarray(v).item())
                 for k, v in f.attrs.items()
@@ -214,6 +230,8 @@ def load_latest(
     for p in paths:
         try:
             ck = read_checkpoint(p)
+        except CheckpointVersionError:
+            raise
         except CheckpointError as exc:
             bad.append((p, str(exc)))
             continue

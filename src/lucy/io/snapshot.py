@@ -5,14 +5,26 @@ files as GADGET-HDF5 snapshots):
 
 ``/Header`` (attributes)
     ``Time``, ``Dimension``, ``BoxSize`` (a scalar for a cubic box, else 3 edge lengths),
-    ``Periodic`` (3 ints), ``NumPart_ThisFile``, ``NumPart_Total``, ``NumPart_Total_HighWord``,
+    ``Periodic`` (3 ints), ``NumPart_ThisFile``, ``NumPart_Total``, ``NumPart_Total_HighWord``
+    (6 counts each, one per type: gas 0, boundary 2, sink 3),
     ``MassTable`` (zeros: masses are per particle), ``NumFilesPerSnapshot``, ``Redshift``,
     ``Omega0``, ``OmegaLambda``, ``HubbleParam`` and the ``Flag_*`` attributes.
-``/PartType0`` (datasets, one row per particle, sorted by ``ParticleIDs``)
+``/PartType0`` (gas; datasets, one row per particle, sorted by ``ParticleIDs``; always written)
     ``Coordinates`` (N, 3) [L], ``Velocities`` (N, 3) [L/T], ``Masses`` [M],
     ``InternalEnergy`` [L^2/T^2] (specific), ``Density`` [M/L^d], ``SmoothingLength`` [L],
     ``Pressure`` [M L^(2-d)/T^2], ``ParticleIDs`` (uint64), ``Alpha`` [1],
     ``Acceleration`` (N, 3) [L/T^2] and any ``extra`` arrays.
+``/PartType2`` (boundary particles; only when there are any; sorted by ``ParticleIDs``)
+    ``Coordinates``, ``Velocities``, ``Masses``, ``Density``, ``SmoothingLength``, ``Pressure``,
+    ``ParticleIDs`` and any ``extra`` arrays (their boundary rows).
+``/PartType3`` (sinks; only when there are any; sorted by ``ParticleIDs``; SWIFT's names)
+    ``Coordinates`` (N, 3) [L], ``Velocities`` (N, 3) [L/T], ``Masses`` [M], ``ParticleIDs``,
+    ``Spin`` (N, 3) [M L^2/T] (accreted angular momentum), ``FormationTime`` [T],
+    ``AccretionRadius`` [L], ``Softening`` [L].
+``/HydroScheme`` (attributes, as SWIFT writes them)
+    ``Kernel function`` (SWIFT's kernel name), ``Kernel gamma`` (SWIFT's H/h: support radius over
+    SWIFT's smoothing length), ``Kernel support ratio`` (lucy's R = H/h: lucy's h is Phantom's,
+    R = 2 for the cubic spline) and ``Dimension``. One SWIFT h = R / gamma lucy h.
 ``/Parameters`` (attributes)
     the resolved config, one attribute ``section.key`` per entry, plus ``lucy_config``: the
     whole config as a JSON string (exact round trips).
@@ -30,19 +42,26 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping, Sequence
+import re
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from lucy.box import Box
+from lucy.domain.box import Box
 from lucy.errors import InputError
-from lucy.particles import Particles
+from lucy.physics.kernels import KERNELS, SUPPORT, canonical_name
+from lucy.state import sinks as sinkmod
+from lucy.state import types
+from lucy.state.particles import Particles
+from lucy.state.sinks import Sinks
 
-GAS = "PartType0"
+GAS = types.group(types.GAS)
 CONFIG_ATTR = "lucy_config"
+DEFAULT_KERNEL = "cubic"  # lucy's default [hydro] kernel
+_GROUP_RE = re.compile(r"PartType(\d+)")
 
 # dataset name -> Particles attribute, in the order they are written
 _DATASETS = {
@@ -56,6 +75,32 @@ _DATASETS = {
     "ParticleIDs": "ids",
     "Alpha": "alpha",
     "Acceleration": "a",
+}
+# /PartType2 (boundary rows): the hydro state their gas neighbours see
+_BOUNDARY_DATASETS = {
+    k: _DATASETS[k]
+    for k in (
+        "Coordinates",
+        "Velocities",
+        "Masses",
+        "Density",
+        "SmoothingLength",
+        "Pressure",
+        "ParticleIDs",
+    )
+}
+_ROW_DATASETS = {types.GAS: _DATASETS, types.BOUNDARY: _BOUNDARY_DATASETS}
+
+# SWIFT's kernel_name and kernel_gamma = H/h in 1D, 2D, 3D (SWIFT src/kernel_hydro.h; h = 2 sigma,
+# sigma^2 = <r^2>/d: Dehnen & Aly 2012, Table 1). SWIFT has no 1D Wendland kernels: lucy's
+# (Wendland psi_{3,k}) get the same definition, integrated numerically.
+_SWIFT_KERNELS = {
+    "cubic": ("Cubic spline (M4)", (1.732051, 1.778002, 1.825742)),
+    "quartic": ("Quartic spline (M5)", (1.936492, 1.977173, 2.018932)),
+    "quintic": ("Quintic spline (M6)", (2.121321, 2.158131, 2.195775)),
+    "wendland-c2": ("Wendland C2", (1.620185, 1.897367, 1.936492)),
+    "wendland-c4": ("Wendland C4", (1.936492, 2.171239, 2.207940)),
+    "wendland-c6": ("Wendland C6", (2.207940, 2.415230, 2.449490)),
 }
 
 # SWIFT's names in /Units, and GADGET's (read by pynbody's GADGET-HDF5 loader)
@@ -82,6 +127,10 @@ def _dimensions(name: str, dim: int) -> tuple[int, int, int] | None:
         "Pressure": (2 - dim, 1, -2),
         "Alpha": (0, 0, 0),
         "ParticleIDs": (0, 0, 0),
+        "Spin": (2, 1, -1),
+        "FormationTime": (0, 0, 1),
+        "AccretionRadius": (1, 0, 0),
+        "Softening": (1, 0, 0),
     }
     return table.get(name)
 
@@ -97,29 +146,42 @@ def write_snapshot(
     parameters: dict | None = None,
     units: dict | None = None,
     extra: dict[str, np.ndarray] | None = None,
+    *,
+    sinks: Sinks | None = None,
+    kernel: str | None = None,
 ) -> None:
     """Write a GADGET-style HDF5 snapshot atomically.
 
     Args:
       path: the snapshot file; it appears (or is replaced) only once it is complete.
-      particles: the gas; rows are written sorted by ``ids``, ``particles`` is not modified.
+      particles: the SPH rows; gas rows go to ``/PartType0``, boundary rows to ``/PartType2``,
+        each sorted by ``ids``; ``particles`` is not modified.
       box: the simulation box (``BoxSize``, ``Periodic``, ``Dimension``).
       time: simulation time [T] (code units).
       parameters: the resolved config, a nested dict of sections (``/Parameters``).
       units: cgs values of the code units, keys ``length`` [cm], ``mass`` [g], ``time`` [s]
         (``/Units``); None writes no ``/Units`` group.
       extra: more per-particle arrays (name -> length-N array in the in-memory order of
-        ``particles``) written to ``/PartType0``.
+        ``particles``), written to the group of each row's type.
+      sinks: sink particles, written to ``/PartType3`` when there is at least one.
+      kernel: the kernel name for ``/HydroScheme``; None takes ``parameters["hydro"]["kernel"]``,
+        else lucy's default (cubic).
     """
     path = Path(path)
-    data = _gas_datasets(particles, extra)
+    groups = _row_datasets(particles, extra)
+    if sinks is not None and sinks.n > 0:
+        groups[types.SINK] = _sink_datasets(sinks)
+    hydro = _hydro_scheme(_kernel_name(kernel, parameters), box.dim)
     units = _check_units(units)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         with h5py.File(tmp, "w") as f:
-            _write_header(f, particles, box, time)
-            _write_particles(f, data, particles.dim, units)
+            counts = {t: len(data["ParticleIDs"]) for t, data in groups.items()}
+            _write_header(f, counts, box, time)
+            for t, data in groups.items():
+                _write_particles(f, types.group(t), data, particles.dim, units)
             _write_parameters(f, parameters or {}, _gadget_parameters(box, time, units))
+            _write_attrs(f, "HydroScheme", hydro)
             if units is not None:
                 _write_units(f, units)
             f.flush()
@@ -131,23 +193,81 @@ def write_snapshot(
     _fsync_dir(path.parent)
 
 
-def _gas_datasets(particles: Particles, extra: Mapping | None) -> dict[str, np.ndarray]:
-    """The /PartType0 arrays, rows sorted by ParticleIDs (copies; ``particles`` untouched)."""
-    order = np.argsort(particles.ids, kind="stable")
-    data = {}
-    for name, attr in _DATASETS.items():
-        arr = getattr(particles, attr)[order]
-        data[name] = arr.astype(np.uint64 if name == "ParticleIDs" else np.float64)
-    for name, arr in (extra or {}).items():
-        arr = np.asarray(arr)
-        if name in data or "/" in name:
+def _row_datasets(particles: Particles, extra: Mapping | None) -> dict[int, dict[str, np.ndarray]]:
+    """The arrays of each row type present, rows sorted by ParticleIDs (copies; ``particles``
+    untouched). Gas (/PartType0) is always there, even without rows."""
+    n = particles.n
+    extra = {name: np.asarray(arr) for name, arr in (extra or {}).items()}
+    for name, arr in extra.items():
+        if name in _DATASETS or "/" in name:
             raise ValueError(f"extra dataset name {name!r} clashes with a standard one")
-        if arr.shape[:1] != (particles.n,):
-            raise ValueError(
-                f"extra dataset {name!r} has shape {arr.shape}, need ({particles.n}, ...)"
-            )
-        data[name] = arr[order].astype(np.float64) if arr.dtype.kind == "f" else arr[order]
-    return data
+        if arr.shape[:1] != (n,):
+            raise ValueError(f"extra dataset {name!r} has shape {arr.shape}, need ({n}, ...)")
+    if particles.all_gas:
+        rows_of = {types.GAS: None}  # every row: no gather
+    else:
+        unknown = sorted(set(np.unique(particles.ptype).tolist()) - set(_ROW_DATASETS))
+        if unknown:
+            raise ValueError(f"rows of particle type {unknown} cannot be written")
+        rows_of = {t: np.flatnonzero(particles.ptype == t) for t in _ROW_DATASETS}
+        rows_of = {t: r for t, r in rows_of.items() if t == types.GAS or len(r)}
+    out = {}
+    for t, rows in rows_of.items():
+        ids = particles.ids if rows is None else particles.ids[rows]
+        order = np.argsort(ids, kind="stable")
+        if rows is not None:
+            order = rows[order]
+        data = {}
+        for name, attr in _ROW_DATASETS[t].items():
+            arr = getattr(particles, attr)[order]
+            data[name] = arr.astype(np.uint64 if name == "ParticleIDs" else np.float64)
+        for name, arr in extra.items():
+            data[name] = arr[order].astype(np.float64) if arr.dtype.kind == "f" else arr[order]
+        out[t] = data
+    return out
+
+
+def _sink_datasets(sinks: Sinks) -> dict[str, np.ndarray]:
+    """/PartType3 (SWIFT's names, ``lucy.state.sinks.DATASETS``), sorted by ParticleIDs."""
+    order = np.argsort(sinks.ids, kind="stable")
+    return {
+        name: getattr(sinks, attr)[order].astype(np.uint64 if attr == "ids" else np.float64)
+        for attr, name in sinkmod.DATASETS.items()
+    }
+
+
+def _kernel_name(kernel: str | None, parameters: Mapping | None) -> str:
+    """The canonical kernel name: ``kernel``, else [hydro] kernel of the config, else cubic."""
+    if kernel is None:
+        hydro = (parameters or {}).get("hydro")
+        kernel = hydro.get("kernel") if isinstance(hydro, Mapping) else None
+    if kernel is None:
+        return DEFAULT_KERNEL
+    try:
+        return canonical_name(str(kernel))
+    except KeyError:
+        raise ValueError(f"unknown kernel {kernel!r} (choose from {', '.join(KERNELS)})") from None
+
+
+def kernel_gamma(kernel: str, dim: int) -> float:
+    """SWIFT's ``Kernel gamma`` = H/h (support radius over SWIFT's smoothing length)."""
+    return _SWIFT_KERNELS[canonical_name(kernel)][1][int(dim) - 1]
+
+
+def _hydro_scheme(kernel: str, dim: int) -> dict[str, object]:
+    """/HydroScheme attributes: SWIFT's kernel description plus lucy's support ratio."""
+    return {
+        "Kernel function": _SWIFT_KERNELS[kernel][0],
+        "Kernel gamma": np.float64(kernel_gamma(kernel, dim)),
+        "Kernel support ratio": np.float64(SUPPORT[KERNELS[kernel]]),
+        "Dimension": np.int32(dim),
+    }
+
+
+def _write_attrs(f: h5py.File, name: str, attrs: Mapping) -> None:
+    g = f.create_group(name)
+    for key, value in attrs.items():
+        g.attrs[key] = value
 
 
 def _box_size_attr(box: Box) -> float | np.ndarray:
@@ -160,10 +280,10 @@ def _box_size_attr(box: Box) -> float | np.ndarray:
     return size
 
 
-def _write_header(f: h5py.File, particles: Particles, box: Box, time: float) -> None:
-    n = particles.n
-    counts = np.zeros(6, dtype=np.uint64)
-    counts[0] = n
+def _write_header(f: h5py.File, numpart: Mapping[int, int], box: Box, time: float) -> None:
+    counts = np.zeros(types.NTYPES, dtype=np.uint64)
+    for t, n in numpart.items():
+        counts[t] = n
     h = f.create_group("Header")
     h.attrs["Time"] = np.float64(time)
     h.attrs["Dimension"] = np.int32(box.dim)
@@ -174,7 +294,7 @@ def _write_header(f: h5py.File, particles: Particles, box: Box, time: float) -> 
     h.attrs["NumPart_ThisFile"] = counts.astype(np.uint32)
     h.attrs["NumPart_Total"] = (counts & 0xFFFFFFFF).astype(np.uint32)
     h.attrs["NumPart_Total_HighWord"] = (counts >> np.uint64(32)).astype(np.uint32)
-    h.attrs["MassTable"] = np.zeros(6, dtype=np.float64)
+    h.attrs["MassTable"] = np.zeros(types.NTYPES, dtype=np.float64)
     h.attrs["NumFilesPerSnapshot"] = np.int32(1)
     h.attrs["Redshift"] = np.float64(0.0)
     h.attrs["Omega0"] = np.float64(0.0)
@@ -185,11 +305,11 @@ def _write_header(f: h5py.File, particles: Particles, box: Box, time: float) -> 
     h.attrs["Flag_DoublePrecision"] = np.int32(1)
 
 
-def _write_particles(f: h5py.File, data: Mapping, dim: int, units: dict | None) -> None:
-    g = f.create_group(GAS)
-    for name, arr in data.items():
-        ds = g.create_dataset(name, data=arr)
-        dims = _dimensions(name, dim)
+def _write_particles(f: h5py.File, name: str, data: Mapping, dim: int, units: dict | None) -> None:
+    g = f.create_group(name)
+    for key, arr in data.items():
+        ds = g.create_dataset(key, data=arr)
+        dims = _dimensions(key, dim)
         if units is not None and dims is not None:
             _write_dataset_units(ds, dims, units)
 
@@ -331,8 +451,10 @@ def _fsync_dir(directory: Path) -> None:
 class Snapshot:
     """A snapshot read back from disk.
 
-    ``fields`` maps the /PartType0 dataset names to arrays in file order (sorted by
-    ParticleIDs for files lucy wrote); units are the code units of the run.
+    ``fields`` maps the /PartType0 (gas) dataset names to arrays in file order (sorted by
+    ParticleIDs for files lucy wrote; empty without a gas group); ``types`` maps each particle
+    type whose /PartTypeN group is present to its datasets (``types[0] is fields``); ``sinks``
+    holds /PartType3 (None without that group). Units are the code units of the run.
     """
 
     time: float
@@ -343,14 +465,29 @@ class Snapshot:
     units: dict | None = None
     path: str = ""
     header: dict = field(default_factory=dict)
+    types: dict[int, dict[str, np.ndarray]] = field(default_factory=dict)
+    sinks: Sinks | None = None
+
+    def __post_init__(self) -> None:
+        if not self.types and self.fields:
+            self.types = {types.GAS: self.fields}
 
     @property
     def n(self) -> int:
-        return len(self.fields["Coordinates"])
+        """The number of gas particles."""
+        return self.count(types.GAS)
+
+    def count(self, ptype: int) -> int:
+        """Rows of the /PartType{ptype} group (0 when absent)."""
+        data = self.fields if ptype == types.GAS else self.types.get(ptype, {})
+        for name in ("Coordinates", "Masses", "ParticleIDs"):
+            if name in data:
+                return len(data[name])
+        return 0
 
     @property
     def x(self) -> np.ndarray:
-        return self.fields["Coordinates"]
+        return self._get("Coordinates", 3)
 
     @property
     def v(self) -> np.ndarray:
@@ -358,7 +495,7 @@ class Snapshot:
 
     @property
     def m(self) -> np.ndarray:
-        return self.fields["Masses"]
+        return self._get("Masses")
 
     @property
     def u(self) -> np.ndarray:
@@ -392,7 +529,7 @@ class Snapshot:
         return np.zeros((self.n, width) if width > 1 else self.n)
 
     def to_particles(self) -> Particles:
-        """A Particles object in file order; fields absent from the file are zero."""
+        """The gas as a Particles object in file order; fields absent from the file are zero."""
         kw = {}
         for name, attr in _DATASETS.items():
             if name in self.fields and attr not in ("x", "v", "m", "u", "h", "ids"):
@@ -420,9 +557,14 @@ def read_snapshot(path: str | os.PathLike) -> Snapshot:
     """
     with h5py.File(path, "r") as f:
         header = {k: _py(v) for k, v in f["Header"].attrs.items()}
-        fields = {k: ds[()] for k, ds in f[GAS].items() if isinstance(ds, h5py.Dataset)}
+        groups = {}
+        for name, g in f.items():
+            t = _type_of(name)
+            if t is not None and isinstance(g, h5py.Group):
+                groups[t] = {k: ds[()] for k, ds in g.items() if isinstance(ds, h5py.Dataset)}
         parameters = _read_parameters(f["Parameters"]) if "Parameters" in f else {}
         units = _read_units(f["Units"]) if "Units" in f else None
+    groups = dict(sorted(groups.items()))
     dim = int(header.get("Dimension", 3))
     box = Box(
         dim=dim,
@@ -434,12 +576,35 @@ def read_snapshot(path: str | os.PathLike) -> Snapshot:
         time=float(header.get("Time", 0.0)),
         dim=dim,
         box=box,
-        fields=fields,
+        fields=groups.get(types.GAS, {}),
         parameters=parameters,
         units=units,
         path=os.fspath(path),
         header=header,
+        types=groups,
+        sinks=_sinks_from(groups[types.SINK]) if types.SINK in groups else None,
     )
+
+
+def _type_of(name: str) -> int | None:
+    """``PartType3`` -> 3; None for any other name."""
+    match = _GROUP_RE.fullmatch(name)
+    return int(match.group(1)) if match else None
+
+
+def _sinks_from(data: Mapping[str, np.ndarray]) -> Sinks:
+    """Sinks from the /PartType3 datasets (missing ones zero; IDs 1..N when absent)."""
+    n = next((len(data[k]) for k in ("Masses", "Coordinates") if k in data), 0)
+    kw = {}
+    for attr, name in sinkmod.DATASETS.items():
+        if name in data:
+            arr = np.asarray(data[name])
+            kw[attr] = _as_vec3(arr) if attr in ("x", "v", "spin") else arr
+        elif attr == "ids":
+            kw[attr] = np.arange(1, n + 1, dtype=np.uint64)
+        else:
+            kw[attr] = np.zeros((n, 3)) if attr in ("x", "v", "spin") else np.zeros(n)
+    return Sinks(**kw)
 
 
 def load_snapshot(path: str | os.PathLike) -> Snapshot:
@@ -448,11 +613,12 @@ def load_snapshot(path: str | os.PathLike) -> Snapshot:
     _check_readable(path, "snapshot")
     try:
         with h5py.File(path, "r") as f:
-            header, gas = _require_groups(f, file)
+            header, groups = _require_groups(f, file)
             if "BoxSize" not in header.attrs:
                 raise InputError("missing attribute", file=file, key="/Header/BoxSize")
-            if not isinstance(gas.get("Coordinates"), h5py.Dataset):
-                raise InputError("missing dataset", file=file, key=f"/{GAS}/Coordinates")
+            for name, g in groups.items():
+                if not isinstance(g.get("Coordinates"), h5py.Dataset):
+                    raise InputError("missing dataset", file=file, key=f"/{name}/Coordinates")
         return read_snapshot(path)
     except (OSError, KeyError, ValueError) as exc:
         raise InputError(f"cannot read snapshot: {exc}", file=file) from exc
@@ -503,58 +669,122 @@ def _read_units(g: h5py.Group) -> dict | None:
 # ------------------------------------------------------------------------------------------
 # reading and validating initial conditions
 # ------------------------------------------------------------------------------------------
-_IC_SCALARS = ("Masses", "InternalEnergy", "SmoothingLength", "Alpha")
-_IC_VECTORS = ("Coordinates", "Velocities")
+_Rule = tuple[str, Callable, str]  # (dataset, op(values, 0) True where bad, what is wanted)
+_MASS_RULE: _Rule = ("Masses", np.less_equal, "> 0")
+_SPH_RULES = (
+    _MASS_RULE,
+    ("SmoothingLength", np.less, ">= 0"),
+    ("InternalEnergy", np.less, ">= 0"),
+)
 
 
-def read_initial_conditions(
-    path: str | os.PathLike, periodic_override: Sequence | None = None
-) -> tuple[Particles, Box]:
-    """Read and validate a GADGET-style HDF5 initial-conditions file.
+@dataclass(frozen=True)
+class _GroupSpec:
+    """The IC datasets lucy reads from one /PartTypeN group (Coordinates, Masses required)."""
 
-    Required: ``/Header`` with ``BoxSize``; ``/PartType0`` with ``Coordinates`` and
-    ``Masses``. Optional (zero when absent): ``Velocities``, ``InternalEnergy``,
-    ``SmoothingLength`` (0 means "estimate it"), ``Alpha``; ``ParticleIDs`` (1..N when
-    absent); ``Dimension`` (3 when absent); ``Periodic`` (all False when absent).
+    ptype: int
+    vectors: tuple[str, ...]  # (N, 3), or (N, dim) / (N,) in 1D, zero-padded to (N, 3)
+    scalars: tuple[str, ...]  # (N,)
+    rules: tuple[_Rule, ...]
+    vec3_only: tuple[str, ...] = ()  # vectors that must be (N, 3) in any dimension
+
+    @property
+    def name(self) -> str:
+        return types.group(self.ptype)
+
+
+_SPH_VECTORS = ("Coordinates", "Velocities")
+_SPH_SCALARS = ("Masses", "InternalEnergy", "SmoothingLength", "Alpha")
+_IC_GROUPS = (
+    _GroupSpec(types.GAS, _SPH_VECTORS, _SPH_SCALARS, _SPH_RULES),
+    _GroupSpec(types.BOUNDARY, _SPH_VECTORS, _SPH_SCALARS, _SPH_RULES),
+    _GroupSpec(
+        types.SINK,
+        ("Coordinates", "Velocities", "Spin"),
+        ("Masses", "FormationTime", "AccretionRadius", "Softening"),
+        (_MASS_RULE, ("AccretionRadius", np.less, ">= 0"), ("Softening", np.less, ">= 0")),
+        vec3_only=("Spin",),
+    ),
+)
+
+
+@dataclass
+class _GroupData:
+    spec: _GroupSpec
+    n: int
+    data: dict[str, np.ndarray]
+
+
+def read_initial_state(
+    path: str | os.PathLike,
+    periodic_override: Sequence | None = None,
+    *,
+    needs_internal_energy: bool = False,
+) -> tuple[Particles, Box, Sinks]:
+    """Read and validate a GADGET-style HDF5 initial-conditions file of several types.
+
+    Groups: ``/PartType0`` (gas) and ``/PartType2`` (boundary) become the rows of one
+    Particles (``ptype`` set; gas first, then boundary, each in file order); ``/PartType3``
+    becomes the Sinks (file order). At least one of them, with at least one row in all.
+
+    Required: ``/Header`` with ``BoxSize``; ``Coordinates`` and ``Masses`` in each group.
+    Optional (zero when absent): ``Velocities``, ``InternalEnergy``, ``SmoothingLength`` (0 means
+    "estimate it"), ``Alpha`` (gas, boundary); ``Velocities``, ``Spin``, ``FormationTime``,
+    ``AccretionRadius``, ``Softening`` (sinks); ``ParticleIDs`` (unique across all types; a
+    group without them is numbered on from the largest ID in the file, gas-only: 1..N);
+    ``Dimension`` (3 when absent); ``Periodic`` (all False when absent).
 
     Args:
       path: the IC file.
       periodic_override: per-axis periodicity from the config (length 3; an entry None keeps
         the header's value); it replaces the header's ``Periodic``.
+      needs_internal_energy: refuse gas without ``InternalEnergy`` (an ideal-gas EOS) instead
+        of starting it at u = 0.
 
     Returns:
-      (particles, box), particles in file order.
+      (particles, box, sinks).
 
     Raises:
-      InputError: one line naming the file, the dataset or attribute and the bad value.
+      InputError: one line naming the file, the dataset (with its group) or attribute and the
+        bad value.
     """
     file = os.fspath(path)
     _check_readable(path, "initial-conditions")
     try:
         with h5py.File(path, "r") as f:
-            header, gas = _require_groups(f, file)
+            header, present = _require_ic_groups(f, file)
             dim = _read_dimension(header, file)
-            data = _read_ic_datasets(gas, dim, file)
+            rows = {t: _group_rows(g, _spec(t), file) for t, g in present.items()}
+            if sum(rows.values()) == 0:
+                key = f"/{types.group(next(iter(rows)))}/Coordinates"
+                raise InputError("no particles", file=file, key=key, value=0)
+            groups = {
+                t: _read_ic_datasets(g, _spec(t), rows[t], dim, file, needs_internal_energy)
+                for t, g in present.items()
+            }
             size = _read_box_size(header, dim, file)
             periodic = _read_periodic(header, periodic_override, file)
     except OSError as exc:
         raise InputError(f"cannot read HDF5 file: {exc}", file=file) from exc
-    _check_values(data, file)
     box = Box(dim=dim, size=size, periodic=periodic)
-    _check_inside_box(data["Coordinates"], box, file)
-    ids = _particle_ids(data.get("ParticleIDs"), len(data["Masses"]), file)
-    n = len(data["Masses"])
-    particles = Particles(
-        dim=dim,
-        x=data["Coordinates"],
-        v=data.get("Velocities", np.zeros((n, 3))),
-        m=data["Masses"],
-        u=data.get("InternalEnergy", np.zeros(n)),
-        h=data.get("SmoothingLength", np.zeros(n)),
-        ids=ids,
-        alpha=data["Alpha"] if "Alpha" in data else None,
-    )
+    for g in groups.values():
+        _check_values(g, file)
+        _check_inside_box(g.data["Coordinates"], box, file, g.spec.name)
+    ids = _particle_ids(groups, file)
+    return _particles(groups, ids, dim), box, _sinks(groups.get(types.SINK), ids, dim)
+
+
+def read_initial_conditions(
+    path: str | os.PathLike, periodic_override: Sequence | None = None
+) -> tuple[Particles, Box]:
+    """Read and validate a GADGET-style HDF5 initial-conditions file: the (particles, box) of
+    :func:`read_initial_state` (gas and boundary rows; sinks are left out)."""
+    particles, box, _ = read_initial_state(path, periodic_override)
     return particles, box
+
+
+def _spec(ptype: int) -> _GroupSpec:
+    return next(s for s in _IC_GROUPS if s.ptype == ptype)
 
 
 def _check_readable(path: str | os.PathLike, what: str) -> None:
@@ -571,11 +801,34 @@ def _check_readable(path: str | os.PathLike, what: str) -> None:
         raise InputError(f"{what} file is not an HDF5 file", file=file)
 
 
-def _require_groups(f: h5py.File, file: str) -> tuple[h5py.Group, h5py.Group]:
-    for name in ("Header", GAS):
-        if not isinstance(f.get(name), h5py.Group):
-            raise InputError("missing group", file=file, key=f"/{name}")
-    return f["Header"], f[GAS]
+def _require_groups(f: h5py.File, file: str) -> tuple[h5py.Group, dict[str, h5py.Group]]:
+    """/Header and every /PartTypeN group (at least one)."""
+    if not isinstance(f.get("Header"), h5py.Group):
+        raise InputError("missing group", file=file, key="/Header")
+    groups = {
+        name: g for name, g in f.items() if _type_of(name) is not None and isinstance(g, h5py.Group)
+    }
+    if not groups:
+        raise InputError("missing group", file=file, key=f"/{GAS}")
+    return f["Header"], groups
+
+
+def _require_ic_groups(f: h5py.File, file: str) -> tuple[h5py.Group, dict[int, h5py.Group]]:
+    """/Header and the groups lucy reads (PartType0, 2, 3; at least one), in type order."""
+    if not isinstance(f.get("Header"), h5py.Group):
+        raise InputError("missing group", file=file, key="/Header")
+    present = {}
+    for spec in _IC_GROUPS:
+        g = f.get(spec.name)
+        if g is None:
+            continue
+        if not isinstance(g, h5py.Group):
+            raise InputError("is not a group", file=file, key=f"/{spec.name}")
+        present[spec.ptype] = g
+    if not present:
+        names = ", ".join(f"/{s.name}" for s in _IC_GROUPS[1:])
+        raise InputError(f"missing group (nor any of {names})", file=file, key=f"/{GAS}")
+    return f["Header"], present
 
 
 def _read_dimension(header: h5py.Group, file: str) -> int:
@@ -588,42 +841,57 @@ def _read_dimension(header: h5py.Group, file: str) -> int:
     return int(raw)
 
 
-def _read_ic_datasets(gas: h5py.Group, dim: int, file: str) -> dict[str, np.ndarray]:
-    """The IC datasets present, checked for presence, shape and matching lengths."""
+def _group_rows(g: h5py.Group, spec: _GroupSpec, file: str) -> int:
+    """The rows of a group (of its Coordinates), once Coordinates and Masses are there."""
     for name in ("Coordinates", "Masses"):
-        if not isinstance(gas.get(name), h5py.Dataset):
-            raise InputError("missing required dataset", file=file, key=f"/{GAS}/{name}")
-    n = gas["Coordinates"].shape[0] if gas["Coordinates"].ndim > 0 else 0
-    if n == 0:
-        raise InputError("no particles", file=file, key=f"/{GAS}/Coordinates", value=0)
+        if not isinstance(g.get(name), h5py.Dataset):
+            raise InputError("missing required dataset", file=file, key=f"/{spec.name}/{name}")
+    return g["Coordinates"].shape[0] if g["Coordinates"].ndim > 0 else 0
+
+
+def _read_ic_datasets(
+    g: h5py.Group, spec: _GroupSpec, n: int, dim: int, file: str, needs_u: bool
+) -> _GroupData:
+    """The datasets of one group that are present, checked for shape and lengths."""
+    if needs_u and spec.ptype == types.GAS and n > 0 and "InternalEnergy" not in g:
+        msg = (
+            "missing: the ideal-gas equation of state needs the specific internal energy of "
+            'every gas particle (or set [hydro] eos = "isothermal")'
+        )
+        raise InputError(msg, file=file, key=f"/{spec.name}/InternalEnergy")
     data = {}
-    for name in (*_IC_VECTORS, *_IC_SCALARS, "ParticleIDs"):
-        ds = gas.get(name)
+    for name in (*spec.vectors, *spec.scalars, "ParticleIDs"):
+        ds = g.get(name)
         if ds is None:
             continue
+        key = f"/{spec.name}/{name}"
         if not isinstance(ds, h5py.Dataset):
-            raise InputError("is not a dataset", file=file, key=f"/{GAS}/{name}")
-        _check_shape(ds, name, n, dim, file)
-        arr = _numeric(ds, name, file)
-        data[name] = _as_vec3(arr) if name in _IC_VECTORS else arr
-    return data
+            raise InputError("is not a dataset", file=file, key=key)
+        _check_shape(ds, key, n, dim, file, name in spec.vectors, name in spec.vec3_only)
+        arr = _numeric(ds, key, file)
+        data[name] = _as_vec3(arr) if name in spec.vectors else arr
+    return _GroupData(spec, n, data)
 
 
 def _as_vec3(arr: np.ndarray) -> np.ndarray:
     """(N,), (N, d) -> (N, 3), zero-padded."""
-    arr = arr.reshape(len(arr), -1)
+    arr = arr[:, None] if arr.ndim == 1 else arr
     out = np.zeros((len(arr), 3))
     out[:, : arr.shape[1]] = arr
     return out
 
 
-def _check_shape(ds: h5py.Dataset, name: str, n: int, dim: int, file: str) -> None:
-    key = f"/{GAS}/{name}"
+def _check_shape(
+    ds: h5py.Dataset, key: str, n: int, dim: int, file: str, vector: bool, vec3: bool
+) -> None:
     rows = ds.shape[0] if ds.ndim > 0 else 0
     if rows != n:
         msg = f"has {rows} rows but Coordinates has {n}"
         raise InputError(msg, file=file, key=key, value=ds.shape)
-    if name in _IC_VECTORS:
+    if vec3:
+        ok = ds.ndim == 2 and ds.shape[1] == 3
+        want = f"({n}, 3)"
+    elif vector:
         ok = (ds.ndim == 2 and ds.shape[1] in (3, dim)) or (ds.ndim == 1 and dim == 1)
         want = f"({n}, 3)" if dim == 3 else f"({n}, 3) or ({n}, {dim})"
     else:
@@ -633,11 +901,11 @@ def _check_shape(ds: h5py.Dataset, name: str, n: int, dim: int, file: str) -> No
         raise InputError(f"shape must be {want}", file=file, key=key, value=ds.shape)
 
 
-def _numeric(ds: h5py.Dataset, name: str, file: str) -> np.ndarray:
+def _numeric(ds: h5py.Dataset, key: str, file: str) -> np.ndarray:
     if ds.dtype.kind not in "iuf":
-        raise InputError("must be numeric", file=file, key=f"/{GAS}/{name}", value=str(ds.dtype))
+        raise InputError("must be numeric", file=file, key=key, value=str(ds.dtype))
     arr = ds[()]
-    return arr if name == "ParticleIDs" else arr.astype(np.float64)
+    return arr if key.endswith("/ParticleIDs") else arr.astype(np.float64)
 
 
 def _first_bad(bad: np.ndarray) -> int | None:
@@ -646,23 +914,19 @@ def _first_bad(bad: np.ndarray) -> int | None:
     return int(np.argmax(rows)) if rows.any() else None
 
 
-def _check_values(data: Mapping[str, np.ndarray], file: str) -> None:
-    for name, arr in data.items():
+def _check_values(g: _GroupData, file: str) -> None:
+    for name, arr in g.data.items():
         i = _first_bad(~np.isfinite(arr)) if arr.dtype.kind == "f" else None
         if i is not None:
             msg = f"non-finite value at particle index {i}"
-            raise InputError(msg, file=file, key=f"/{GAS}/{name}", value=_row(arr, i))
-    rules = (
-        ("Masses", np.less_equal, "> 0"),
-        ("SmoothingLength", np.less, ">= 0"),
-        ("InternalEnergy", np.less, ">= 0"),
-    )
-    for name, op, want in rules:
-        if name in data:
-            i = _first_bad(op(data[name], 0.0))
+            raise InputError(msg, file=file, key=f"/{g.spec.name}/{name}", value=_row(arr, i))
+    for name, op, want in g.spec.rules:
+        if name in g.data:
+            i = _first_bad(op(g.data[name], 0.0))
             if i is not None:
                 msg = f"must be {want}; first bad particle index {i}"
-                raise InputError(msg, file=file, key=f"/{GAS}/{name}", value=float(data[name][i]))
+                key = f"/{g.spec.name}/{name}"
+                raise InputError(msg, file=file, key=key, value=float(g.data[name][i]))
 
 
 def _row(arr: np.ndarray, i: int):
@@ -708,7 +972,7 @@ def _read_periodic(header: h5py.Group, override: Sequence | None, file: str) -> 
     return periodic
 
 
-def _check_inside_box(x: np.ndarray, box: Box, file: str) -> None:
+def _check_inside_box(x: np.ndarray, box: Box, file: str, group: str = GAS) -> None:
     """Positions on periodic axes must lie in [0, BoxSize) (the GADGET convention)."""
     for k in range(box.dim):
         if not box.periodic[k]:
@@ -718,30 +982,101 @@ def _check_inside_box(x: np.ndarray, box: Box, file: str) -> None:
         if i is not None:
             where = f"[0, {float(box.size[k])!r}) on periodic axis {k} ({'xyz'[k]})"
             msg = f"particle {i} lies outside {where}"
-            raise InputError(msg, file=file, key=f"/{GAS}/Coordinates", value=float(xk[i]))
+            raise InputError(msg, file=file, key=f"/{group}/Coordinates", value=float(xk[i]))
 
 
-def _particle_ids(ids: np.ndarray | None, n: int, file: str) -> np.ndarray:
-    key = f"/{GAS}/ParticleIDs"
-    if ids is None:
-        return np.arange(1, n + 1, dtype=np.uint64)
-    if ids.dtype.kind == "f":
-        i = _first_bad(ids != np.round(ids))
+def _particle_ids(groups: Mapping[int, _GroupData], file: str) -> dict[int, np.ndarray]:
+    """The uint64 IDs of each group, checked (integer, >= 0) and unique across all groups; a
+    group without ParticleIDs is numbered on from the largest ID given (from 1 if none)."""
+    out: dict[int, np.ndarray] = {}
+    for t, g in groups.items():
+        ids = g.data.get("ParticleIDs")
+        if ids is None:
+            continue
+        key = f"/{g.spec.name}/ParticleIDs"
+        if ids.dtype.kind == "f":
+            i = _first_bad(ids != np.round(ids))
+            if i is not None:
+                msg = f"non-integer ID at particle index {i}"
+                raise InputError(msg, file=file, key=key, value=float(ids[i]))
+        i = _first_bad(ids < 0)
         if i is not None:
-            raise InputError(
-                f"non-integer ID at particle index {i}", file=file, key=key, value=float(ids[i])
-            )
-    i = _first_bad(ids < 0)
-    if i is not None:
-        raise InputError(
-            f"negative ID at particle index {i}", file=file, key=key, value=ids[i].item()
+            msg = f"negative ID at particle index {i}"
+            raise InputError(msg, file=file, key=key, value=ids[i].item())
+        out[t] = ids.astype(np.uint64)
+    start = max((int(ids.max()) for ids in out.values() if len(ids)), default=0) + 1
+    for t, g in groups.items():
+        if t not in out:
+            out[t] = np.arange(start, start + g.n, dtype=np.uint64)
+            start += g.n
+    out = {t: out[t] for t in groups}
+    _check_unique(groups, out, file)
+    return out
+
+
+def _check_unique(
+    groups: Mapping[int, _GroupData], ids: Mapping[int, np.ndarray], file: str
+) -> None:
+    """The first duplicate (smallest ID) names both places; the later one is the key."""
+    every = np.concatenate(list(ids.values()))
+    owner = np.concatenate([np.full(len(v), t) for t, v in ids.items()])
+    index = np.concatenate([np.arange(len(v)) for v in ids.values()])
+    order = np.argsort(every, kind="stable")
+    dup = np.flatnonzero(every[order][1:] == every[order][:-1])
+    if not dup.size:
+        return
+    a, b = order[dup[0]], order[dup[0] + 1]  # a before b in type, then file order
+    (ta, i), (tb, j) = (int(owner[a]), int(index[a])), (int(owner[b]), int(index[b]))
+    value = int(every[a])
+    if ta == tb:
+        msg = f"duplicate ID at particle indices {i} and {j}"
+    else:
+        msg = (
+            f"duplicate ID at particle index {j}, also at /{types.group(ta)}/ParticleIDs index {i}"
         )
-    ids = ids.astype(np.uint64)
-    order = np.argsort(ids, kind="stable")
-    dup = np.flatnonzero(ids[order][1:] == ids[order][:-1])
-    if dup.size:
-        i, j = sorted((int(order[dup[0]]), int(order[dup[0] + 1])))
-        raise InputError(
-            f"duplicate ID at particle indices {i} and {j}", file=file, key=key, value=int(ids[i])
-        )
-    return ids
+    raise InputError(msg, file=file, key=f"/{groups[tb].spec.name}/ParticleIDs", value=value)
+
+
+def _particles(
+    groups: Mapping[int, _GroupData], ids: Mapping[int, np.ndarray], dim: int
+) -> Particles:
+    """Gas then boundary rows (file order each) as one Particles; absent datasets zero."""
+    rows = [groups[t] for t in types.ROW_TYPES if t in groups]
+
+    def cat(name: str, width: int = 0) -> np.ndarray:
+        parts = [g.data.get(name, np.zeros((g.n, width) if width else g.n)) for g in rows]
+        parts.append(np.zeros((0, width) if width else 0))  # no rows at all: an empty array
+        return np.concatenate(parts)
+
+    has_alpha = any("Alpha" in g.data for g in rows)
+    return Particles(
+        dim=dim,
+        x=cat("Coordinates", 3),
+        v=cat("Velocities", 3),
+        m=cat("Masses"),
+        u=cat("InternalEnergy"),
+        h=cat("SmoothingLength"),
+        ids=np.concatenate([ids[g.spec.ptype] for g in rows] + [np.zeros(0, np.uint64)]),
+        alpha=cat("Alpha") if has_alpha else None,
+        ptype=np.concatenate(
+            [np.full(g.n, g.spec.ptype, np.int8) for g in rows] + [np.zeros(0, np.int8)]
+        ),
+    )
+
+
+def _sinks(g: _GroupData | None, ids: Mapping[int, np.ndarray], dim: int) -> Sinks:
+    """The /PartType3 group as Sinks, file order (unused axes of x and v zero, as Particles)."""
+    if g is None:
+        return Sinks()
+    kw = {}
+    for attr, name in sinkmod.DATASETS.items():
+        if attr == "ids":
+            kw[attr] = ids[types.SINK]
+        elif attr in ("x", "v", "spin"):
+            kw[attr] = g.data.get(name, np.zeros((g.n, 3)))
+        else:
+            kw[attr] = g.data.get(name, np.zeros(g.n))
+    sinks = Sinks(**kw)
+    sinks.x[:, dim:] = 0.0
+    sinks.v[:, dim:] = 0.0
+    return sinks

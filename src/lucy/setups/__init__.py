@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import gresho, kh, noh, sedov, sod, soundwave, uniform
+from lucy.config import register_setup
+from lucy.setups import gresho, kh, noh, ring, sedov, sod, soundwave, uniform
 
 SETUPS: dict[str, ModuleType] = {
     "sod": sod,
@@ -16,4 +17,7 @@ SETUPS: dict[str, ModuleType] = {
     "kh": kh,
     "noh": noh,
     "soundwave": soundwave,
+    "ring": ring,
 }
+for _name, _mod in SETUPS.items():
+    register_setup(_name, _mod.Params)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import HydroConfig
-from ..errors import InputError
+from lucy.config import HydroConfig
+from lucy.errors import InputError
 
 
 def h_from_density(m: np.ndarray, rho: np.ndarray, hfact: float, dim: int) -> np.ndarray:

@@ -14,12 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..box import Box
-from ..config import HydroConfig
-from ..errors import InputError
-from ..particles import Particles
-from .common import h_from_density, require, u_from_pressure
-from .lattices import LATTICES, counts_for, make_lattice, volume_per_point
+from lucy.config import HydroConfig
+from lucy.domain.box import Box
+from lucy.errors import InputError
+from lucy.setups.common import h_from_density, require, u_from_pressure
+from lucy.setups.lattices import LATTICES, counts_for, make_lattice, volume_per_point
+from lucy.state.particles import Particles
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ CENTRE = np.array([0.5, 0.5, 0.0])
 
 
 def build(p: Params, hydro: HydroConfig) -> tuple[Particles, Box]:
-    from ..analytic import gresho_pressure, gresho_vphi
+    from lucy.analytic import gresho_pressure, gresho_vphi
 
     require(p.n >= 16, "n", p.n, "must be >= 16")
     require(p.lattice in LATTICES, "lattice", p.lattice, f"must be one of {', '.join(LATTICES)}")
@@ -80,7 +80,7 @@ def vphi_of(x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def l1_vphi(x: np.ndarray, v: np.ndarray, rmax: float = 0.5) -> float:
     """Particle-mean L1 error of v_phi against the steady solution over r < rmax [L T^-1]
     (equal masses and rho = 1: the area-weighted L1 norm of Springel 2010, Hopkins 2015)."""
-    from ..analytic import gresho_vphi
+    from lucy.analytic import gresho_vphi
 
     r, vphi = vphi_of(x, v)
     sel = r < rmax
@@ -91,8 +91,8 @@ def analyse(sim, outdir) -> dict:
     """After a run: L1(v_phi) against the steady solution and ``gresho.png``."""
     from pathlib import Path
 
-    from ..analytic import gresho_vphi
-    from ..plotting import _atomic_savefig, plt
+    from lucy.analysis.plotting import _atomic_savefig, plt
+    from lucy.analytic import gresho_vphi
 
     part = sim.particles
     err = l1_vphi(part.x, part.v)

@@ -26,11 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..box import Box
-from ..config import HydroConfig
-from ..errors import InputError
-from ..particles import Particles
-from .common import h_from_density, require, u_from_pressure
+from lucy.config import HydroConfig
+from lucy.domain.box import Box
+from lucy.errors import InputError
+from lucy.setups.common import h_from_density, require, u_from_pressure
+from lucy.state.particles import Particles
 
 
 @dataclass(frozen=True)
@@ -146,8 +146,8 @@ def analyse(sim, outdir) -> dict:
     """After a run: the mode amplitude of every snapshot in ``outdir`` (kh_mode.csv, kh.png)."""
     from pathlib import Path
 
-    from ..io import load_snapshot
-    from ..plotting import _atomic_savefig, plt
+    from lucy.analysis.plotting import _atomic_savefig, plt
+    from lucy.io import load_snapshot
 
     outdir = Path(outdir)
     rows = []
@@ -160,7 +160,7 @@ def analyse(sim, outdir) -> dict:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     axes[0].semilogy(t, M, "o-", ms=3, label=f"lucy (N = {part.n})")
     try:
-        from ..verify.kh_reference import load_reference
+        from lucy.analytic.kh import load_reference
 
         ref = load_reference()
         axes[0].semilogy(ref["t"], ref["M"], "k-", lw=1.2, label="grid reference")

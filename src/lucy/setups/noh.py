@@ -16,12 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..box import Box
-from ..config import HydroConfig
-from ..errors import InputError
-from ..particles import Particles
-from .common import h_from_density, require, u_from_pressure
-from .lattices import LATTICES, counts_for, make_lattice, volume_per_point
+from lucy.config import HydroConfig
+from lucy.domain.box import Box
+from lucy.errors import InputError
+from lucy.setups.common import h_from_density, require, u_from_pressure
+from lucy.setups.lattices import LATTICES, counts_for, make_lattice, volume_per_point
+from lucy.state.particles import Particles
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ def measure(x, v, rho, u, t: float, p: Params, gamma: float) -> dict[str, float]
     * ``l1_rho``: particle-mean |rho - rho_exact| / rho_post_exact over r < 1.5 D;
     * ``u_min``: minimum specific internal energy (must stay >= 0).
     """
-    from ..analytic import noh_profile, noh_shock_radius
+    from lucy.analytic import noh_profile, noh_shock_radius
 
     dim = p.dim
     r = np.linalg.norm(x[:, :dim], axis=1)
@@ -125,8 +125,8 @@ def plot(part, t: float, p: Params, gamma: float, outdir, name: str = "noh"):
     """Radial density and velocity against the exact solution; writes ``outdir/<name>.png``."""
     from pathlib import Path
 
-    from ..analytic import noh_profile, noh_shock_radius
-    from ..plotting import _atomic_savefig, plt
+    from lucy.analysis.plotting import _atomic_savefig, plt
+    from lucy.analytic import noh_profile, noh_shock_radius
 
     dim = p.dim
     r = np.linalg.norm(part.x[:, :dim], axis=1)

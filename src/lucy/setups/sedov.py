@@ -11,13 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..box import Box
-from ..config import HydroConfig
-from ..errors import InputError
-from ..kernels import get_kernel
-from ..particles import Particles
-from .common import h_from_density, require, u_from_pressure
-from .lattices import LATTICES, counts_for, make_lattice, volume_per_point
+from lucy.config import HydroConfig
+from lucy.domain.box import Box
+from lucy.errors import InputError
+from lucy.physics.kernels import get_kernel
+from lucy.setups.common import h_from_density, require, u_from_pressure
+from lucy.setups.lattices import LATTICES, counts_for, make_lattice, volume_per_point
+from lucy.state.particles import Particles
 
 
 @dataclass(frozen=True)
@@ -117,8 +117,8 @@ def shock_radius(x, rho, centre, dim, rho0, nbins=100, rmax=None):
 
 def analyse(sim, outdir) -> dict:
     """After a run: shock radius vs Sedov-Taylor and ``sedov.png``."""
-    from ..analytic import sedov_radius
-    from ..plotting import plot_sedov
+    from lucy.analysis.plotting import plot_sedov
+    from lucy.analytic import sedov_radius
 
     p = Params(**sim.config.initial_conditions.params)
     part = sim.particles

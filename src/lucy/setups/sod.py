@@ -13,11 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..box import Box
-from ..config import HydroConfig
-from ..particles import Particles
-from .common import h_from_density, require, u_from_pressure
-from .lattices import LATTICES, SQ3_2, SQ23, make_lattice, resolve
+from lucy.config import HydroConfig
+from lucy.domain.box import Box
+from lucy.setups.common import h_from_density, require, u_from_pressure
+from lucy.setups.lattices import LATTICES, SQ3_2, SQ23, make_lattice, resolve
+from lucy.state.particles import Particles
 
 
 @dataclass(frozen=True)
@@ -115,7 +115,7 @@ def l1_errors(
     """Particle-mean L1 errors of rho, v_x, P, u against the exact Riemann solution, over tube 1
     or, with ``window``, over the particles with |x - L| < window (a window about the interface
     of tube 1 that the waves from the mirror interface have not reached)."""
-    from ..analytic import exact_riemann
+    from lucy.analytic import exact_riemann
 
     if window is None:
         sel = tube1(x, p)
@@ -134,11 +134,11 @@ def l1_errors(
 
 def analyse(sim, outdir) -> dict:
     """After a run: L1 errors against the exact solution and ``sod.png``."""
-    from ..plotting import plot_riemann
+    from lucy.analysis.plotting import plot_riemann
 
     p = Params(**sim.config.initial_conditions.params)
     part = sim.particles
     gamma = sim.config.hydro.gamma
     errs = l1_errors(part.x, part.v, part.rho, part.P, part.u, sim.time, p, gamma)
-    path = plot_riemann(part, sim.time, p, gamma, outdir, errs, name="sod")
+    path = plot_riemann(part, sim.time, p, gamma, outdir, tube1(part.x, p), errs, name="sod")
     return {"l1": errs, "plot": str(path)}

@@ -19,11 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..box import Box
-from ..config import HydroConfig
-from ..particles import Particles
-from .common import h_from_density, require
-from .lattices import LATTICES, SQ3_2, SQ23, make_lattice, resolve
+from lucy.config import HydroConfig
+from lucy.domain.box import Box
+from lucy.setups.common import h_from_density, require
+from lucy.setups.lattices import LATTICES, SQ3_2, SQ23, make_lattice, resolve
+from lucy.state.particles import Particles
 
 
 @dataclass(frozen=True)
@@ -121,7 +121,7 @@ def l1_errors(x, v, rho, t: float, p: Params, hydro: HydroConfig) -> dict[str, f
     density perturbation is rho minus its particle mean (for both the run and the exact wave):
     the SPH density of a lattice carries a small constant bias (the kernel sum is not exactly the
     lattice density), which is not part of the wave."""
-    from ..analytic import sound_wave
+    from lucy.analytic import sound_wave
 
     cs = sound_speed(p, hydro)
     ex_rho, ex_v, _ = sound_wave(
@@ -140,8 +140,8 @@ def analyse(sim, outdir) -> dict:
     """After a run: relative L1 errors of v_x and rho against the linear wave; ``soundwave.png``."""
     from pathlib import Path
 
-    from ..analytic import sound_wave
-    from ..plotting import _atomic_savefig, plt
+    from lucy.analysis.plotting import _atomic_savefig, plt
+    from lucy.analytic import sound_wave
 
     p = Params(**sim.config.initial_conditions.params)
     part = sim.particles

@@ -6,11 +6,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..box import Box
-from ..config import HydroConfig
-from ..particles import Particles
-from .common import h_from_density, require, u_from_pressure
-from .lattices import LATTICES, counts_for, make_lattice
+from lucy.config import HydroConfig
+from lucy.domain.box import Box
+from lucy.setups.common import h_from_density, require, u_from_pressure
+from lucy.setups.lattices import LATTICES, counts_for, make_lattice
+from lucy.state.particles import Particles
 
 
 @dataclass(frozen=True)

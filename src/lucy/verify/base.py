@@ -144,7 +144,7 @@ def run_sim(cfg: dict, overrides: list[str], outdir: Path, dt_out: float | None 
     scheme's first, then the problem's own, which win). Returns (sim, wall seconds)."""
     import numba
 
-    from ..simulation import Simulation
+    from lucy.run.simulation import Simulation
 
     cfg = {k: dict(v) for k, v in cfg.items()}
     cfg.setdefault("output", {})["dt"] = dt_out or cfg["time"]["t_end"]
@@ -170,7 +170,7 @@ def remove_snapshots(outdir: Path) -> None:
 
 def guarded(key: str, title: str, fn: Callable[[], Result]) -> Result:
     """Run ``fn``; a crash or unphysical state becomes a failed Result with the message."""
-    from ..errors import LucyError
+    from lucy.errors import LucyError
 
     t0 = time.perf_counter()
     try:

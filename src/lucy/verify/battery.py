@@ -6,9 +6,9 @@ import time
 from functools import partial
 from pathlib import Path
 
-from . import gresho, kh, noh, riemann, sedov, soundwave
-from .base import SCHEME_TEXT, SCHEMES, Problem, Result, fmt, guarded
-from .report import write_report
+from lucy.verify import gresho, kh, noh, riemann, sedov, soundwave
+from lucy.verify.base import SCHEME_TEXT, SCHEMES, Problem, Result, fmt, guarded
+from lucy.verify.report import write_report
 
 PROBLEMS: dict[str, Problem] = {
     p.key: p for mod in (riemann, soundwave, sedov, noh, gresho, kh) for p in mod.PROBLEMS

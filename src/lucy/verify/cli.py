@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
+from lucy.errors import InputError
 
 
 def configure(parser) -> None:
-    from .base import SCHEMES
-    from .battery import PROBLEMS
+    from lucy.verify.base import SCHEMES
+    from lucy.verify.battery import PROBLEMS
 
     parser.add_argument(
         "--quick",
@@ -38,8 +38,8 @@ def configure(parser) -> None:
 
 
 def run(args) -> int:
-    from .battery import PROBLEMS, compare_schemes, run_battery
-    from .report import write_report
+    from lucy.verify.battery import PROBLEMS, compare_schemes, run_battery
+    from lucy.verify.report import write_report
 
     only = [s.strip() for s in args.only.split(",") if s.strip()]
     for key in only:
@@ -55,7 +55,7 @@ def run(args) -> int:
     results = run_battery(out, level=level, only=only or None, scheme=args.scheme)
     if args.compare_schemes:
         lines = compare_schemes(out)
-        from .base import SCHEME_TEXT
+        from lucy.verify.base import SCHEME_TEXT
 
         write_report(
             results,

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analytic import gresho_vphi
-from ..plotting import _atomic_savefig, plt
-from ..setups import gresho as gresho_setup
-from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
+from lucy.analysis.plotting import _atomic_savefig, plt
+from lucy.analytic import gresho_vphi
+from lucy.setups import gresho as gresho_setup
+from lucy.verify.base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 KERNEL = ["hydro.kernel=quintic", "hydro.hfact=1.2"]

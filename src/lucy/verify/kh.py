@@ -14,11 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import load_snapshot
-from ..plotting import _atomic_savefig, plt
-from ..setups import kh as kh_setup
-from .base import Check, Problem, Result, fmt, remove_snapshots, run_sim
-from .kh_reference import DATA, load_reference
+from lucy.analysis.plotting import _atomic_savefig, plt
+from lucy.analytic.kh import DATA, load_reference
+from lucy.io import load_snapshot
+from lucy.setups import kh as kh_setup
+from lucy.verify.base import Check, Problem, Result, fmt, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 KERNEL = ["hydro.kernel=quintic", "hydro.hfact=1.2"]

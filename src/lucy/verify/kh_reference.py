@@ -21,10 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..setups.kh import Params, mode_amplitude, profile
-from . import fv
-
-DATA = Path(__file__).parent / "data" / "kh_reference.csv"
+from lucy.analytic.kh import DATA, load_reference  # noqa: F401  (the stored reference)
+from lucy.setups.kh import Params, mode_amplitude, profile
+from lucy.verify import fv
 
 
 def initial_state(N: int, p: Params, gamma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -56,25 +55,6 @@ def grid_mode_curve(
     record(0.0, U)
     fv.evolve(U, 1.0 / N, 1.0 / N, gamma, [t for t in times if t > 0], record)
     return np.array(out)
-
-
-def load_reference(path: str | Path | None = None) -> dict[str, np.ndarray]:
-    """The stored reference: ``t``, ``M`` (finest grid), ``M_err`` (|finest - next finest|) and
-    every ``M_<N>`` column."""
-    path = Path(path) if path is not None else DATA
-    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    names = lines[0].split(",")
-    table = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
-    out = {name: table[:, k] for k, name in enumerate(names)}
-    sizes = sorted(int(k.split("_")[1]) for k in out if k.startswith("M_"))
-    out["M"] = out[f"M_{sizes[-1]}"]
-    out["M_err"] = (
-        np.abs(out[f"M_{sizes[-1]}"] - out[f"M_{sizes[-2]}"])
-        if len(sizes) > 1
-        else np.zeros_like(out["M"])
-    )
-    out["sizes"] = np.array(sizes, dtype=float)
-    return out
 
 
 def write_table(out: Path, times: np.ndarray, cols: dict, walls: dict) -> None:

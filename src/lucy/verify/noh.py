@@ -5,8 +5,8 @@ from __future__ import annotations
 from functools import partial
 from pathlib import Path
 
-from ..setups import noh as noh_setup
-from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
+from lucy.setups import noh as noh_setup
+from lucy.verify.base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 T_END = 0.6  # shock radius 0.2; the region r < 0.3 came from r < 0.9 < radius 1.1

@@ -9,7 +9,7 @@ import platform
 import time
 from pathlib import Path
 
-from .base import Result, fmt
+from lucy.verify.base import Result, fmt
 
 
 def _md_table(columns: list[str], rows: list[list]) -> list[str]:

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analytic import exact_riemann
-from ..plotting import _atomic_savefig, plt
-from ..setups import sod
-from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
+from lucy.analysis.plotting import _atomic_savefig, plt
+from lucy.analytic import exact_riemann
+from lucy.setups import sod
+from lucy.verify.base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 1.4
 

@@ -28,11 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analytic import sedov_profile, sedov_radius
-from ..kernels import get_kernel
-from ..plotting import _atomic_savefig, plt
-from ..setups import sedov as sedov_setup
-from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
+from lucy.analysis.plotting import _atomic_savefig, plt
+from lucy.analytic import sedov_profile, sedov_radius
+from lucy.physics.kernels import get_kernel
+from lucy.setups import sedov as sedov_setup
+from lucy.verify.base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 T_END = 0.05

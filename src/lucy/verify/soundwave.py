@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plotting import _atomic_savefig, plt
-from ..setups import soundwave as sw
-from .base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
+from lucy.analysis.plotting import _atomic_savefig, plt
+from lucy.setups import soundwave as sw
+from lucy.verify.base import Check, Problem, Result, fmt, order_of, remove_snapshots, run_sim
 
 GAMMA = 5.0 / 3.0
 SIZES = {
@@ -80,7 +80,7 @@ def _wave(level: str, outdir: Path, scheme: list[str], dim: int) -> Result:
     p = sw.Params(**sim.config.initial_conditions.params)
     part = sim.particles
     xs = np.linspace(0, 1, 400)
-    from ..analytic import sound_wave
+    from lucy.analytic import sound_wave
 
     ex = sound_wave(xs, sim.time, amplitude=p.amplitude, cs=sw.sound_speed(p, sim.config.hydro))
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
