@@ -107,14 +107,14 @@ def run(
     )
     log = []
     if events and stepping == "individual":
-        block_event = sim._block_event
+        block_event = sim.integrator.event
 
-        def timed() -> None:
-            t, nb = time.perf_counter(), sim.n_rebuilds
-            block_event()
-            log.append((len(sim.active), time.perf_counter() - t, sim.n_rebuilds - nb))
+        def timed(s) -> None:
+            t, nb = time.perf_counter(), s.n_rebuilds
+            block_event(s)
+            log.append((len(s.active), time.perf_counter() - t, s.n_rebuilds - nb))
 
-        sim._block_event = timed
+        sim.integrator.event = timed
     if lock is not None:
         step = sim.step
 

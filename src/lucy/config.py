@@ -135,6 +135,20 @@ class ExternalConfig:
 
 
 @dataclass(frozen=True)
+class GravityConfig:
+    """``[gravity]``: self-gravity of the gas (``lucy.physics.gravity``): an octree with
+    Barnes-Hut opening angle ``theta`` (0 < theta < 1), Newton's ``G`` in code units, and
+    ``softening = "kernel"`` (each particle softened by its own smoothing length with the SPH
+    kernel, Price & Monaghan 2007; the only choice for now). Open boxes only (periodic ones need
+    Ewald sums, not yet)."""
+
+    enabled: bool = False
+    G: float = 1.0
+    theta: float = 0.5
+    softening: str = "kernel"
+
+
+@dataclass(frozen=True)
 class ICConfig:
     """``[initial_conditions]``: ``file`` (HDF5) or ``setup`` plus the setup's own keys."""
 
@@ -157,6 +171,7 @@ class Config:
     neighbours: NeighbourConfig = NeighbourConfig()
     units: UnitsConfig = UnitsConfig()
     external: ExternalConfig = ExternalConfig()
+    gravity: GravityConfig = GravityConfig()
     source: str = "<config>"  # file the config came from
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
@@ -187,6 +202,7 @@ SECTIONS: dict[str, type] = {
     "neighbours": NeighbourConfig,
     "units": UnitsConfig,
     "external": ExternalConfig,
+    "gravity": GravityConfig,
 }
 
 CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
@@ -205,6 +221,7 @@ CHOICES: dict[tuple[str, str], tuple[str, ...]] = {
     ("viscosity", "form"): ("monaghan-gingold", "monaghan97"),
     ("time", "integrator"): ("leapfrog", "rk2"),
     ("time", "stepping"): ("global", "individual"),
+    ("gravity", "softening"): ("kernel",),
 }
 
 # (section, key) -> (predicate, description)
@@ -239,6 +256,8 @@ RANGES: dict[tuple[str, str], tuple[typing.Callable[[Any], bool], str]] = {
     ("units", "mass"): (lambda v: 0.0 < v < math.inf, "must be > 0 (g)"),
     ("units", "time"): (lambda v: 0.0 < v < math.inf, "must be > 0 (s)"),
     ("units", "G"): (lambda v: 0.0 < v < math.inf, "must be > 0"),
+    ("gravity", "G"): (lambda v: 0.0 < v < math.inf, "must be > 0"),
+    ("gravity", "theta"): (lambda v: 0.0 < v < 1.0, "must lie in (0, 1)"),
 }
 
 #: Newton's constant [cm^3 g^-1 s^-2] (CODATA 2018)

@@ -82,6 +82,7 @@ def _one_line(err):
     return lines[0]
 
 
+@pytest.mark.slow
 def test_sigterm_then_resume_is_bitwise_identical(tmp_path):
     """Kill `lucy run` with SIGTERM after its first checkpoint, resume, compare every dataset
     of every snapshot (and energy.csv) with an uninterrupted run."""
@@ -230,6 +231,7 @@ def test_state_dict_round_trip_is_complete(tmp_path):
         assert np.array_equal(a.neighbours_of(i), b.neighbours_of(i)), i  # the same order
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("layout", ["lists made again", "entries saved"])
 def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path, layout):
     """A Sedov blast with block steps, saved at a step where its lazy lists were made both
@@ -274,6 +276,7 @@ def test_block_step_run_resumes_bitwise_from_lists_made_again(tmp_path, layout):
         assert np.array_equal(getattr(back.particles, name), getattr(ref.particles, name)), name
 
 
+@pytest.mark.slow
 def test_block_step_state_without_the_div_v_rate_resumes(tmp_path):
     """A block-step state saved before aux/ddivv_eval existed loads with a zero rate (the next
     prediction of h first order) and the run goes on."""

@@ -243,6 +243,7 @@ def test_good_ic_file_runs(tmp_path, capsys):
     assert np.abs(snap.v).max() < 1e-10  # a lattice at rest stays at rest
 
 
+@pytest.mark.slow
 def test_console_script_end_to_end(tmp_path):
     """`python -m lucy run sod` in a fresh process: snapshots, sod.png, L1 printed."""
     r = subprocess.run(

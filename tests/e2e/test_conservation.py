@@ -38,6 +38,7 @@ def _run_steps(sim, n):
         sim.step(sim.timestep())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", SCHEMES, ids=_scheme_id)
 @pytest.mark.parametrize("integrator", ["leapfrog", "rk2", "individual"])
 def test_momentum_conserved_to_roundoff(scheme, integrator, tmp_path):
@@ -74,6 +75,7 @@ def test_semidiscrete_energy_is_zero(scheme, tmp_path):
     assert abs(terms.sum()) < 1e-13 * scale, terms.sum() / scale
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stepping", ["global", "individual"])
 @pytest.mark.parametrize("energy", ["symmetric", "benz"])
 @pytest.mark.parametrize("dim", [2, 3])

@@ -46,6 +46,7 @@ def test_momentum_grows_as_M_g_t(tmp_path, stepping):
     assert e["e_total"] == pytest.approx(e["e_kin"] + e["e_therm"] + e["e_pot"])
 
 
+@pytest.mark.slow
 def test_ring_about_a_point_mass_keeps_its_energy(tmp_path):
     # the ``ring`` example: a cold gas ring in circular orbit about a point mass, 10 orbits
     sim = Simulation.from_config("ring", overrides=[f"output.dir={tmp_path}"])

@@ -69,7 +69,7 @@ def test_block_steps_drift_only_what_an_event_reads(tmp_path, monkeypatch):
     import numpy as np
 
     from lucy.domain import neighbours as nb
-    from lucy.run import simulation
+    from lucy.integrate import blocks
 
     calls = []
     full = nb.drift_check_all
@@ -81,7 +81,7 @@ def test_block_steps_drift_only_what_an_event_reads(tmp_path, monkeypatch):
     monkeypatch.setattr(nb, "drift_check_all", counted)
     runs = {}
     for lazy in (False, True):
-        monkeypatch.setattr(simulation, "LAZY_DRIFT", lazy)
+        monkeypatch.setattr(blocks, "LAZY_DRIFT", lazy)
         calls.clear()
         sim, _, _ = _run(3, 20, tmp_path / str(lazy), "time.stepping=individual")
         runs[lazy] = (sim, len(calls))

@@ -138,6 +138,7 @@ def test_sod_window_keeps_the_default():
     assert e2["rho"] > e0["rho"]  # a narrower window sees the same error over fewer particles
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["soundwave", "gresho", "noh", "kh"])
 def test_examples_run_and_analyse(name, tmp_path):
     over = {

@@ -53,6 +53,7 @@ def test_sod_converges(tmp_path):
         (["hydro.kernel=wendland-c4", "hydro.hfact=1.3"], 0.006),
     ],
 )
+@pytest.mark.slow
 def test_sod_other_schemes(overrides, bound, tmp_path):
     """Every selectable formulation solves the Sod problem (bounds from measured L1 + ~15%)."""
     _, err = run_sod(400, overrides, tmp_path=tmp_path)

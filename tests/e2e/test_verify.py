@@ -23,6 +23,7 @@ def battery(tmp_path_factory):
     return out, {r.key: r for r in results}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", list(PROBLEMS))
 def test_problem_passes_its_bounds(battery, key):
     _, results = battery

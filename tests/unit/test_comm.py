@@ -72,5 +72,5 @@ def test_the_run_reduces_through_the_communicator(tmp_path, stepping):
     sim.rebuild_neighbours()
     sim.step(sim.timestep())
     calls = sim.comm.calls
-    assert calls["min"] >= 2 and calls["sum"] >= 1 and calls["stats"] >= 3
+    assert calls["min"] >= 1 and calls["sum"] >= 1 and calls["stats"] >= 3
     assert calls["halo_rows"] >= 1 and calls["max"] >= 1

@@ -153,7 +153,7 @@ def test_a_rebuild_frees_the_old_lists_first(stepping, tmp_path, monkeypatch):
     sim.particles.v[:] = 0.0
     sim.particles.x[:, 0] += 0.6 * sim.physics.skin * sim.physics.support * sim.particles.h.max()
     if stepping == "individual":
-        sim._block_event()
+        sim.integrator.event(sim)
     else:
         sim.compute_derivatives()
     assert alive and not any(alive)  # (build_lists calls lazy_lists)

@@ -33,7 +33,7 @@ GAS_DATASETS = {
 }  # fmt: skip
 BOUNDARY_DATASETS = {
     "Coordinates": "x", "Velocities": "v", "Masses": "m", "ParticleIDs": "ids", "Density": "rho",
-    "Pressure": "P", "SmoothingLength": "h",
+    "Pressure": "P", "SmoothingLength": "h", "InternalEnergy": "u",
 }  # fmt: skip
 SINK_DATASETS = {v: k for k, v in sinkmod.DATASETS.items()}  # dataset -> Sinks attribute
 N_GAS, N_BOUND, N_SINK = 20, 12, 3
@@ -223,7 +223,7 @@ def test_snapshot_with_types_is_a_valid_ic(tmp_path):
     np.testing.assert_array_equal(q.ptype, p.ptype[rows])
     for attr in ("x", "v", "m", "u", "h", "ids", "alpha"):
         want = getattr(p, attr)[rows]
-        if attr in ("u", "alpha"):
+        if attr == "alpha":
             want = np.where(p.ptype[rows] == types.GAS, want, 0.0)  # not in /PartType2
         np.testing.assert_array_equal(getattr(q, attr), want, err_msg=attr)
     order = np.argsort(sinks.ids)

@@ -59,6 +59,8 @@ class BlockSteps:
         A["h_eval"] = p.h.copy()
         A["divv_eval"] = p.divv.copy()
         A["ddivv_eval"] = np.zeros(n)
+        if sim.field_modules:
+            A["a_field"] = np.zeros((n, 3))  # the field modules' acceleration at each event
         sim.active = np.arange(n, dtype=np.int64)
         self.kicks(sim, sim.active, np.zeros(0, dtype=np.int64))
 
@@ -88,8 +90,12 @@ class BlockSteps:
         # the rates at t_now: zeroed, then each module adds its own (hydro: with the pair lists)
         ts.zero_rows(active, p.a, p.du)
         sim.hydro.pair_pass(sim, active, A["is_active"], q, ub, near, nn, cross, cnt)
-        for mod in sim.field_modules:
-            mod.add_rates(sim, active)
+        if sim.field_modules:
+            a_pair = p.a[active]
+            for mod in sim.field_modules:
+                mod.add_rates(sim, active)
+            # the field modules' acceleration at this event (for the wake-ups' correction)
+            A["a_field"][active] = p.a[active] - a_pair
         ts.criteria(active, p.h, p.vsig, p.a, ph.courant, ph.c_force, A["dt_cand"])
         for mod in sim.modules:
             mod.dt_limit(sim, active, A["dt_cand"])
@@ -121,6 +127,7 @@ class BlockSteps:
         rec_off = np.zeros(len(active) + 1, dtype=np.int64)
         np.cumsum(cnt + 1, out=rec_off[1:])
         if lim > 0.0 and len(touched):
+            t1_was = A["t1"][touched] if sim.field_modules else None
             sim.n_woken += int(
                 ts.wake_up(
                     touched,
@@ -136,6 +143,15 @@ class BlockSteps:
                     numba.get_num_threads(),
                 )
             )
+            if t1_was is not None:
+                # a woken particle's step ends earlier than the opening half-kick of its field
+                # acceleration assumed: take back the part beyond its new end, tick (t1_old -
+                # t1_new)/2 a_field, so that each particle's field kicks add up to its time
+                cut = t1_was - A["t1"][touched]
+                woken = touched[cut > 0]
+                if len(woken):
+                    w = (0.5 * sim._tick) * cut[cut > 0].astype(np.float64)
+                    A["v_half"][woken] -= w[:, None] * A["a_field"][woken]
         rec = sim._buffer("rec", 4 * int(rec_off[-1]), np.float64).reshape(-1, 4)
         frc.block_impulses(
             active,

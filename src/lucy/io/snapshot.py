@@ -83,6 +83,7 @@ _BOUNDARY_DATASETS = {
         "Coordinates",
         "Velocities",
         "Masses",
+        "InternalEnergy",
         "Density",
         "SmoothingLength",
         "Pressure",

@@ -34,6 +34,7 @@ from lucy.integrate.blocks import BlockSteps
 from lucy.integrate.leapfrog import Leapfrog
 from lucy.integrate.rk2 import RK2
 from lucy.physics.external import External
+from lucy.physics.gravity.module import Gravity
 from lucy.physics.hydro import density as dens
 from lucy.physics.hydro.module import Hydro
 from lucy.physics.params import SWITCH_NONE, Physics
@@ -107,7 +108,8 @@ class Simulation:
         # the force modules: hydro, then those that add a field per particle (``ForceModule``)
         self.hydro = Hydro()
         ext = External.from_config(config.external, particles.dim)
-        self.field_modules: list = [ext] if ext is not None else []
+        grav = Gravity.from_config(config.gravity, self.physics, particles.dim)
+        self.field_modules: list = [m for m in (ext, grav) if m is not None]
         self.modules: list = [self.hydro, *self.field_modules]
         if config.time.stepping == "individual":
             self.integrator = BlockSteps()
@@ -115,6 +117,15 @@ class Simulation:
             self.integrator = RK2()
         else:
             self.integrator = Leapfrog()
+        if grav is not None and (any(box.periodic[: box.dim]) or box.dim != 3):
+            raise InputError(
+                "self-gravity needs an open 3D box (periodic boxes need Ewald sums, not yet)"
+                if box.dim == 3
+                else "self-gravity needs a 3D run (the softened force is the 3D kernel's)",
+                file=config.source,
+                key="[gravity] enabled",
+                value=True,
+            )
         if not particles.all_gas and config.time.stepping == "individual":
             raise InputError(
                 "individual timesteps need every SPH row to be gas (boundary particles: "
@@ -235,7 +246,8 @@ class Simulation:
         Keys: ``particles/<name>`` (every array of :class:`Particles`, in the in-memory order,
         Morton as of the last re-sort, and ``particles/dim``; with block steps, each position
         as of its tick ``aux/t_x``; ``particles/ptype``: the type of each row),
-        ``sinks/<name>`` (every array of :class:`Sinks`), ``aux/<name>`` (but the block-event
+        ``sinks/<name>`` (every array of :class:`Sinks`), ``modules/<module>/<name>`` (each
+        force module's ``state()``), ``aux/<name>`` (but the block-event
         scratch,
         ``_EVENT_SCRATCH``), ``nlist/<field>`` (the neighbour lists
         as of their build, all but their entries ``idx`` and ``span``: loading makes the lists
@@ -249,6 +261,9 @@ class Simulation:
             d[f"particles/{name}"] = getattr(p, name)
         for name, arr in self.sinks.state().items():
             d[f"sinks/{name}"] = arr
+        for mod in self.modules:
+            for name, arr in mod.state().items():
+                d[f"modules/{mod.name}/{name}"] = arr
         for name, arr in self.aux.items():
             if name not in self._EVENT_SCRATCH:  # (each event writes them before reading)
                 d[f"aux/{name}"] = arr
@@ -282,6 +297,7 @@ class Simulation:
         nl: dict[str, np.ndarray] = {}
         box: dict[str, Any] = {}
         sinks: dict[str, np.ndarray] = {}
+        mods: dict[str, dict[str, np.ndarray]] = {}
         for key, value in d.items():
             group, sep, name = key.partition("/")
             if not sep:
@@ -305,6 +321,9 @@ class Simulation:
                 box[name] = value
             elif group == "sinks":
                 sinks[name] = np.array(value, copy=True, order="C")
+            elif group == "modules":
+                mod, _, field = name.partition("/")
+                mods.setdefault(mod, {})[field] = np.array(value, copy=True, order="C")
             else:
                 raise KeyError(f"unknown state entry {key!r}")
         if "divv_eval" in aux and "ddivv_eval" not in aux:
@@ -317,6 +336,11 @@ class Simulation:
                 aux["t_x"] = np.full(len(aux["t1"]), self._t_now, dtype=np.int64)
         self.aux = aux
         self.sinks = Sinks.from_state(sinks) if sinks else Sinks()
+        for mod in self.modules:
+            if mod.name in mods:
+                mod.load_state(mods.pop(mod.name))
+        if mods:
+            raise KeyError(f"state of unknown force modules {sorted(mods)}")
         self._t_next = None
         # (the lists of a checkpoint that lacks some of their fields, from an older lucy, are
         # made again at the next step)
@@ -362,6 +386,8 @@ class Simulation:
         self.balsara = permuted(self.balsara, order)
         if "is_active" in self.aux:
             self.active = np.flatnonzero(self.aux["is_active"]).astype(np.int64)
+        elif not self.particles.all_gas:
+            self.active = self.particles.evolved()  # (every evolved row, in the new order)
 
     def _check_box(self) -> None:
         ph = self.physics

@@ -7,7 +7,7 @@ from __future__ import annotations
 from types import ModuleType
 
 from lucy.config import register_setup
-from lucy.setups import gresho, kh, noh, ring, sedov, sod, soundwave, uniform
+from lucy.setups import evrard, gresho, kh, noh, ring, sedov, sod, soundwave, uniform
 
 SETUPS: dict[str, ModuleType] = {
     "sod": sod,
@@ -18,6 +18,7 @@ SETUPS: dict[str, ModuleType] = {
     "noh": noh,
     "soundwave": soundwave,
     "ring": ring,
+    "evrard": evrard,
 }
 for _name, _mod in SETUPS.items():
     register_setup(_name, _mod.Params)

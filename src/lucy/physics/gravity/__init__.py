@@ -1,0 +1,74 @@
+"""Self-gravity: kernel-softened Newtonian gravity on plain arrays (Price & Monaghan 2007).
+
+``accelerations`` sums it with an octree (``tree``: monopole + quadrupole, Barnes-Hut opening
+with the near field summed pair by pair), ``direct`` by the O(N^2) sum with the same softening;
+``softening`` has the softened force, potential and d phi/dh of each of lucy's kernels.
+
+Softening length = lucy's smoothing length h (the kernel reaches R h, R = SUPPORT[kernel]), the
+pair force the mean of the two softened forces (PM07, sec. 2), so that the near field conserves
+momentum exactly; phi_a includes a's softened self-energy -G m_a phisoft(0)/h_a, and
+E_pot = 1/2 sum_a m_a phi_a.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lucy.physics.gravity import softening
+from lucy.physics.gravity.direct import direct_compiled
+from lucy.physics.gravity.tree import Tree, build, walk
+from lucy.physics.kernels import KERNELS, SUPPORT, canonical_name
+
+__all__ = ["accelerations", "build", "direct", "softening", "Tree", "walk"]
+
+
+def _prepare(pos, mass, h, kernel, eps):
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    n = pos.shape[0]
+    if pos.ndim != 2 or pos.shape[1] != 3:
+        raise ValueError("pos must have shape (N, 3)")
+    mass = np.ascontiguousarray(np.broadcast_to(np.asarray(mass, dtype=np.float64), (n,)))
+    soft = h if eps is None else eps
+    soft = np.ascontiguousarray(np.broadcast_to(np.asarray(soft, dtype=np.float64), (n,)))
+    if not np.all(soft > 0.0):
+        raise ValueError("softening lengths must be > 0")
+    return pos, mass, soft, KERNELS[canonical_name(kernel)]
+
+
+def accelerations(
+    pos,
+    mass,
+    h,
+    *,
+    G: float = 1.0,
+    theta: float = 0.5,
+    kernel: str = "cubic",
+    eps=None,
+    alpha: float | None = None,
+    a_old=None,
+    leaf_size: int = 8,
+    group_size: int = 32,
+):
+    """Tree accelerations (N, 3) and potentials (N,) of particles softened by the SPH kernel.
+
+    pos (N, 3), mass (N,), h (N,) the smoothing lengths (the softening; ``eps`` overrides them,
+    in the same units: the kernel reaches R eps). ``theta``: Barnes-Hut opening angle (s/d);
+    ``alpha``: the relative criterion G M s^2/d^4 < alpha |a_old| instead (GADGET-4; a_old of
+    the previous step, or, if None, from a first geometric walk at ``theta``).
+    """
+    pos, mass, soft, kid = _prepare(pos, mass, h, kernel, eps)
+    tree = build(pos, mass, soft, support=SUPPORT[kid], leaf_size=leaf_size, group_size=group_size)
+    if alpha is None or alpha <= 0.0:
+        return walk(tree, kid, G=G, theta=theta)
+    if a_old is None:
+        a_old, _ = walk(tree, kid, G=G, theta=theta)
+    return walk(tree, kid, G=G, alpha=alpha, a_old=a_old)
+
+
+def direct(pos, mass, h, *, G: float = 1.0, kernel: str = "cubic", eps=None):
+    """O(N^2) accelerations and potentials with the same softening as ``accelerations``."""
+    pos, mass, soft, kid = _prepare(pos, mass, h, kernel, eps)
+    acc = np.empty((pos.shape[0], 3))
+    phi = np.empty(pos.shape[0])
+    direct_compiled(kid)(pos, mass, 1.0 / soft, float(G), acc, phi)
+    return acc, phi

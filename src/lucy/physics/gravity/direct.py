@@ -1,0 +1,72 @@
+"""O(N^2) direct summation with symmetrised kernel softening, for checks of the tree.
+
+    a_a   = -G sum_b m_b (gsoft(r/h_a)/h_a^3 + gsoft(r/h_b)/h_b^3)/2 (x_a - x_b)
+    phi_a = -G sum_b m_b (phisoft(r/h_a)/h_a + phisoft(r/h_b)/h_b)/2
+
+(Price & Monaghan 2007, sec. 2: the mean of the two softened pair forces, so that the force
+on a from b is minus that on b from a.) The sum includes b = a: its force is zero, its potential
+is the particle's softened self-energy -G m_a phisoft(0)/h_a, as in the SPH potential energy
+E_pot = 1/2 sum_a m_a phi_a (PM07, with phi(0, h) finite).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from lucy.jit import FASTMATH
+from lucy.physics.gravity.softening import TABLES, g_of, phi_of
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+def pair(r2, hia, hib, tab):
+    """(g, p) of a pair: a_a += -m_b g (x_a - x_b), phi_a += -m_b p (symmetrised, PM07).
+
+    hia, hib: 1/h of the two; tab: the kernel's ``softening.TABLES`` entry.
+    """
+    r = math.sqrt(r2)
+    qa = r * hia
+    qb = r * hib
+    g = 0.5 * (g_of(qa, tab) * (hia * hia * hia) + g_of(qb, tab) * (hib * hib * hib))
+    p = 0.5 * (phi_of(qa, tab) * hia + phi_of(qb, tab) * hib)
+    return g, p
+
+
+@functools.cache
+def direct_compiled(kid: int):
+    """The direct sum for kernel ``kid`` (closure constant: only its softening is compiled)."""
+    tab = TABLES[kid]
+
+    # (fills acc, phi and returns nothing, and has a name per kernel: numba 0.68 boxes arrays
+    # returned by a cached closure wrongly when copies of it share a cache, "'descr' is NULL")
+    def direct_kernel(pos, mass, hinv, G, acc, phi):
+        n = pos.shape[0]
+        x = np.ascontiguousarray(pos[:, 0])
+        y = np.ascontiguousarray(pos[:, 1])
+        z = np.ascontiguousarray(pos[:, 2])
+        for a in prange(n):
+            xa, ya, za, ha = x[a], y[a], z[a], hinv[a]
+            ax = 0.0
+            ay = 0.0
+            az = 0.0
+            pa = 0.0
+            for b in range(n):
+                dx = xa - x[b]
+                dy = ya - y[b]
+                dz = za - z[b]
+                g, p = pair(dx * dx + dy * dy + dz * dz, ha, hinv[b], tab)
+                mg = mass[b] * g
+                ax -= mg * dx
+                ay -= mg * dy
+                az -= mg * dz
+                pa -= mass[b] * p
+            acc[a, 0] = G * ax
+            acc[a, 1] = G * ay
+            acc[a, 2] = G * az
+            phi[a] = G * pa
+
+    direct_kernel.__qualname__ = f"direct_kernel_{kid}"
+    return njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")(direct_kernel)

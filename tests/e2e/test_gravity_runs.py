@@ -1,0 +1,144 @@
+"""Self-gravity as a force module (``[gravity]``): input checks, the Evrard (1988) sphere's
+potential energy, and the energy and momentum of its collapse with global and block steps.
+
+Measured (n = 16: N = 2122, theta = 0.5, 1 thread): E_pot(0) 1.05% above -2/3 (the kernel
+softening of the 1/r cusp: 1.65, 1.05, 0.69, 0.46% at n = 12, 16, 20, 24). To t = 0.5, the
+total energy drifts by -0.33% (global) and -0.30% (individual), -0.56% by t = 0.6: the missing
+grad-h term of the softening (Price & Monaghan 2007, eq. 26; with ``h_mode = "fixed"`` the same
+run keeps it to 7e-5). |sum m v| / sum m|v| ~ 1e-5 at theta = 0.5 (tree forces are not
+symmetric; ~1e-6 at theta = 0.25).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lucy.cli import main
+from lucy.config import load_config
+from lucy.errors import InputError
+from lucy.physics import gravity
+from lucy.run.simulation import Simulation
+from lucy.setups.evrard import analytic_potential_energy
+
+
+def _evrard(tmp_path, *over):
+    return Simulation.from_config(
+        "evrard",
+        overrides=["initial_conditions.n=16", f"output.dir={tmp_path}", *over],
+    )
+
+
+# -- (a) input -------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("key", "value", "needle"),
+    [
+        ("theta", "0.0", "(0, 1)"),
+        ("theta", "1.0", "(0, 1)"),
+        ("G", "0.0", "> 0"),
+        ("G", "-1.0", "> 0"),
+        ("softening", '"plummer"', "kernel"),
+        ("enabled", "1", "true/false"),
+        ("opening", "0.5", "unknown key"),
+    ],
+)
+def test_bad_gravity_input(key, value, needle):
+    with pytest.raises(InputError, match=rf"\[gravity\] {key}") as exc:
+        load_config("evrard", overrides=[f"gravity.{key}={value}"])
+    assert needle in str(exc.value)
+
+
+def test_defaults_and_example():
+    cfg = load_config("sod")
+    assert not cfg.gravity.enabled
+    assert (cfg.gravity.G, cfg.gravity.theta, cfg.gravity.softening) == (1.0, 0.5, "kernel")
+    assert load_config("evrard").gravity.enabled
+
+
+def test_periodic_box_refused(tmp_path, capsys):
+    with pytest.raises(InputError, match=r"\[gravity\] enabled.*Ewald"):
+        Simulation.from_config(
+            "sedov", overrides=["gravity.enabled=true", f"output.dir={tmp_path}"]
+        )
+    with pytest.raises(InputError, match=r"\[gravity\] enabled"):
+        _evrard(tmp_path, "box.periodic=true")
+    # the command line: exit 2, one line naming the key
+    code = main(["run", "evrard", "--set", "box.periodic=true", "--set", f"output.dir={tmp_path}"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "[gravity] enabled" in err and "Traceback" not in err
+
+
+# -- (b) the potential energy of the initial sphere -----------------------------------------
+def test_evrard_potential_energy(tmp_path):
+    """E_pot(0) = -2/3 G M^2/R to the softening of the cusp (1.05% at n = 16, 1.65% at 12)."""
+    errs = []
+    for n in (12, 16):
+        sim = _evrard(tmp_path, f"initial_conditions.n={n}")
+        sim.initialise()
+        p = sim.particles
+        e = sim.energies()
+        assert e["e_therm"] == pytest.approx(0.05, rel=1e-12)
+        assert e["e_total"] == pytest.approx(e["e_therm"] + e["e_pot"], rel=1e-14)
+        # the module's E_pot (direct sum at N <= 2000, the tree above) against the direct sum
+        _, phi = gravity.direct(p.x, p.m, p.h, kernel=sim.config.hydro.kernel)
+        assert e["e_pot"] == pytest.approx(0.5 * np.sum(p.m * phi), rel=1e-4)
+        errs.append(e["e_pot"] / analytic_potential_energy() - 1.0)
+    assert sim.particles.n == 2122
+    assert -0.02 < errs[1] < 0.0, errs  # softened: less bound
+    assert abs(errs[1]) < abs(errs[0])  # converging with resolution
+
+
+# -- (c, d) the collapse -----------------------------------------------------------------------
+def _collapse(tmp_path, t_end, *over):
+    sim = _evrard(tmp_path, f"time.t_end={t_end}", "output.dt=0.1", *over)
+    sim.initialise()
+    e0 = sim.energies()["e_total"]
+    sim.run(progress=False, quiet=True)
+    assert sim.synchronised and sim.time == pytest.approx(t_end, rel=1e-12)
+    p = sim.particles
+    e1 = sim.energies()
+    assert e1["e_kin"] > 0.05  # it did fall in: e_kin(0.5) ~ 0.1, E_pot ~ -0.79
+    drift = (e1["e_total"] - e0) / abs(e0)
+    mom = np.linalg.norm(p.momentum()) / np.sum(p.m * np.linalg.norm(p.v, axis=1))
+    return drift, mom
+
+
+def test_evrard_collapse_global_steps(tmp_path):
+    """Global leapfrog, N = 2122, t = 0.5: energy to 0.5% (measured -0.33%, from the missing
+    grad-h softening term; halving C_cour and C_force changes it by < 1e-4), momentum 1.1e-5."""
+    drift, mom = _collapse(tmp_path, 0.5)
+    assert abs(drift) < 5e-3, drift
+    assert mom < 5e-5, mom
+
+
+def test_evrard_collapse_fixed_h_conserves_energy(tmp_path):
+    """With fixed smoothing (softening) lengths the forces are exactly minus the gradient of
+    E_pot (PM07, sec. 2): the leapfrog keeps the energy to 7e-5 by t = 0.6 (tolerance 3e-4)."""
+    drift, mom = _collapse(tmp_path, 0.6, "hydro.h_mode=fixed")
+    assert abs(drift) < 3e-4, drift
+    assert mom < 5e-5, mom
+
+
+def test_evrard_collapse_individual_steps(tmp_path):
+    """Block steps, the same run: energy to 0.5% (measured -0.30%), momentum 1.2e-5."""
+    drift, mom = _collapse(tmp_path, 0.5, "time.stepping=individual")
+    assert abs(drift) < 5e-3, drift
+    assert mom < 5e-5, mom
+
+
+def test_walk_for_some_targets_only():
+    """``tree.walk(targets=...)``: the same accelerations and potentials on the targets as the
+    walk of all (the groups' lists do not depend on which of their particles are summed)."""
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(3000, 3))
+    m = np.full(3000, 1.0 / 3000)
+    h = np.full(3000, 0.05)
+    tree = gravity.build(x, m, h)
+    acc, phi = gravity.walk(tree, 0, theta=0.5)
+    some = np.sort(rng.choice(3000, 100, replace=False))
+    acc_s, phi_s = gravity.walk(tree, 0, theta=0.5, targets=some)
+    np.testing.assert_array_equal(acc_s[some], acc[some])
+    np.testing.assert_array_equal(phi_s[some], phi[some])
+    rest = np.setdiff1d(np.arange(3000), some)
+    assert not np.any(acc_s[rest]) and not np.any(phi_s[rest])
