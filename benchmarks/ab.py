@@ -4,15 +4,17 @@
     python benchmarks/ab.py --a /path/to/old/src --b src step [--n 64] [--rounds 8] [--k 3]
 
 Each tree (a ``src`` folder holding ``lucy``; e.g. a ``git worktree`` of an older commit) gets
-its own worker processes (PYTHONPATH set to it), so that two codes, which cannot share one
+its own worker processes (PYTHONPATH set to it; each compiles or loads its kernels on a tiny
+run first, untimed), so that two codes, which cannot share one
 interpreter, still meet the host's slow and fast spells alike (this machine is shared: its speed
 drifts by up to 2x over minutes). Only the worker whose turn it is runs; its wall and CPU time
 are counted while it has the turn.
 
 ``sedov``: the built-in 3D Sedov blast (n^3 particles, to --t-end) with global and with
-individual steps for each tree: four runs taking turns at --turns marks of simulated time, as
-``benchmarks/sedov.py --lockstep`` does for one tree; prints each run's wall time, steps and
-energy error, the speed-up of individual over global steps for each tree, and b / a.
+individual steps (``--stepping``: one of them only) for each tree: four runs taking turns at
+--turns marks of simulated time, as ``benchmarks/sedov.py --lockstep`` does for one tree;
+prints each run's wall time, steps and energy error, the speed-up of individual over global
+steps for each tree, and b / a.
 
 ``step``: the 64^3 jittered periodic box of ``benchmarks/throughput.py`` (its ``make_sim``), two
 untimed steps, then --rounds rounds of --k steps of each tree in turn: particle-updates/s.
@@ -38,7 +40,16 @@ except ImportError:  # (lucy before the particle-types layout)
 import lucy
 kind = sys.argv[2]
 args = json.loads(sys.argv[3])
+def warm(config, overrides):
+    # the numba compile (or cache load) on a tiny run first, outside the timing
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        w = Simulation.from_config(config, overrides=[*overrides, f"output.dir={tmp}"])
+        w.run(progress=False, quiet=True)
 if kind == "sedov":
+    small = [o for o in args["overrides"] if not o.startswith(("initial_conditions.n=",
+             "time.t_end=", "output.dt="))]
+    warm("sedov", [*small, "initial_conditions.n=8", "time.t_end=0.01", "output.dt=0.01"])
     sim = Simulation.from_config("sedov", overrides=args["overrides"])
     sim.initialise()
     e0 = sim.energies()["e_total"]
@@ -46,6 +57,9 @@ else:
     # benchmarks/throughput.py's make_sim (written out: its import path is the new layout's)
     import tempfile
     import numpy as np
+    warm("uniform", ["initial_conditions.dim=3", "initial_conditions.n=12",
+                     "initial_conditions.lattice=cubic", "initial_conditions.jitter=0.35",
+                     "time.t_end=0.01", "time.max_steps=4"])
     n = args["n"]
     cfg = {
         "initial_conditions": {"setup": "uniform", "dim": 3, "n": n, "lattice": "cubic",
@@ -128,6 +142,7 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=64)
     ap.add_argument("--t-end", type=float, default=0.1)
     ap.add_argument("--turns", type=int, default=50)
+    ap.add_argument("--stepping", choices=("both", "global", "individual"), default="both")
     ap.add_argument("--rounds", type=int, default=8)
     ap.add_argument("--k", type=int, default=3)
     args = ap.parse_args(argv)
@@ -139,6 +154,8 @@ def main(argv=None) -> int:
         workers = []
         for t in ("a", "b"):
             for stepping in ("global", "individual"):
+                if args.stepping not in ("both", stepping):
+                    continue
                 over = [
                     f"initial_conditions.n={args.n}",
                     f"time.t_end={args.t_end}",
@@ -159,10 +176,13 @@ def main(argv=None) -> int:
                 f"  updates {last.get('updates', 0):.3e}  energy error "
                 f"{last.get('energy_error', float('nan')):+.3e}"
             )
-        for t in ("a", "b"):
-            s = res[f"{t}-global"].wall / res[f"{t}-individual"].wall
-            print(f"{t}: speed-up of individual over global steps {s:.2f}x")
+        if args.stepping == "both":
+            for t in ("a", "b"):
+                s = res[f"{t}-global"].wall / res[f"{t}-individual"].wall
+                print(f"{t}: speed-up of individual over global steps {s:.2f}x")
         for stepping in ("global", "individual"):
+            if args.stepping not in ("both", stepping):
+                continue
             r = res[f"b-{stepping}"].wall / res[f"a-{stepping}"].wall
             print(f"b / a wall, {stepping}: {r:.3f}")
     else:

@@ -20,6 +20,7 @@ from lucy.config import Config, load_config
 from lucy.domain.box import Box
 from lucy.errors import HealthError, InputError, LucyError
 from lucy.io import Snapshot, load_snapshot, read_initial_conditions, write_snapshot
+from lucy.physics import gravity  # lucy.gravity.accelerations / direct on plain arrays
 from lucy.physics.kernels import Kernel, get_kernel
 from lucy.run.simulation import Simulation
 from lucy.setups import SETUPS  # noqa: F401  (registers the built-in setups with the config layer)
@@ -38,6 +39,7 @@ __all__ = [
     "Simulation",
     "Snapshot",
     "get_kernel",
+    "gravity",
     "load_config",
     "load_snapshot",
     "read_initial_conditions",

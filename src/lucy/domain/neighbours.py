@@ -179,8 +179,9 @@ def make_grid(x: np.ndarray, box: Box, cell_size: float, max_cells: int | None =
 
 
 @njit(cache=True)
-def _part1by2(v):
-    # spread the low 21 bits of v so that bit i lands at 3i (Morton interleave, 3D)
+def morton_spread(v):
+    """The low 21 bits of v spread so that bit i lands at 3i (the Morton interleave in 3D): the
+    space-filling curve of the cell order here and of the gravity tree."""
     v &= 0x1FFFFF
     v = (v | (v << 32)) & 0x1F00000000FFFF
     v = (v | (v << 16)) & 0x1F0000FF0000FF
@@ -218,7 +219,7 @@ def _morton_rank(ncell):
         c0 = c % ncell[0]
         c1 = (c // ncell[0]) % ncell[1]
         c2 = c // (ncell[0] * ncell[1])
-        keys[c] = _part1by2(c0) | (_part1by2(c1) << 1) | (_part1by2(c2) << 2)
+        keys[c] = morton_spread(c0) | (morton_spread(c1) << 1) | (morton_spread(c2) << 2)
     order = np.argsort(keys)
     rank = np.empty(total, dtype=np.int64)
     for r in range(total):

@@ -126,7 +126,9 @@ class Simulation:
                 key="[gravity] enabled",
                 value=True,
             )
-        if not particles.all_gas and config.time.stepping == "individual":
+        # whether every SPH row is gas (the types do not change during a run; found once)
+        self.all_gas = particles.all_gas
+        if not self.all_gas and config.time.stepping == "individual":
             raise InputError(
                 "individual timesteps need every SPH row to be gas (boundary particles: "
                 "global steps)",
@@ -142,7 +144,7 @@ class Simulation:
         self.aux: dict[str, np.ndarray] = {}  # integrator arrays that follow particle order
         # the rows evaluated at the next step: every evolved row (all, when all are gas)
         self.active = (
-            np.arange(particles.n, dtype=np.int64) if particles.all_gas else particles.evolved()
+            np.arange(particles.n, dtype=np.int64) if self.all_gas else particles.evolved()
         )
         self.balsara = np.ones(particles.n)
         self._flag = np.zeros(particles.n, dtype=np.int8)
@@ -336,6 +338,7 @@ class Simulation:
                 aux["t_x"] = np.full(len(aux["t1"]), self._t_now, dtype=np.int64)
         self.aux = aux
         self.sinks = Sinks.from_state(sinks) if sinks else Sinks()
+        self.all_gas = p.all_gas
         for mod in self.modules:
             if mod.name in mods:
                 mod.load_state(mods.pop(mod.name))
@@ -386,7 +389,7 @@ class Simulation:
         self.balsara = permuted(self.balsara, order)
         if "is_active" in self.aux:
             self.active = np.flatnonzero(self.aux["is_active"]).astype(np.int64)
-        elif not self.particles.all_gas:
+        elif not self.all_gas:
             self.active = self.particles.evolved()  # (every evolved row, in the new order)
 
     def _check_box(self) -> None:

@@ -37,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from lucy.domain.neighbours import morton_spread
 from lucy.jit import FASTMATH
 from lucy.physics.gravity.direct import pair
 from lucy.physics.gravity.softening import TABLES
@@ -49,18 +50,6 @@ BITS = 21
 MX, MY, MZ, MM, QXX, QYY, QZZ, QXY, QXZ, QYZ = range(10)
 
 
-@njit(cache=True, inline="always")
-def _spread(v):
-    """Bits of v (< 2^21) spread to every third bit (int64 throughout)."""
-    v &= 0x1FFFFF
-    v = (v | (v << 32)) & 0x1F00000000FFFF
-    v = (v | (v << 16)) & 0x1F0000FF0000FF
-    v = (v | (v << 8)) & 0x100F00F00F00F00F
-    v = (v | (v << 4)) & 0x10C30C30C30C30C3
-    v = (v | (v << 2)) & 0x1249249249249249
-    return v
-
-
 @njit(cache=True, parallel=True)
 def morton_keys(pos, lo, scale):
     """Morton keys of pos in the cube [lo, lo + 2^21/scale)^3."""
@@ -71,7 +60,8 @@ def morton_keys(pos, lo, scale):
         ix = min(max(int((pos[i, 0] - lo[0]) * scale), 0), top)
         iy = min(max(int((pos[i, 1] - lo[1]) * scale), 0), top)
         iz = min(max(int((pos[i, 2] - lo[2]) * scale), 0), top)
-        keys[i] = (_spread(ix) << 2) | (_spread(iy) << 1) | _spread(iz)
+        # the neighbour search's interleave (x in the lowest bits): the same curve
+        keys[i] = morton_spread(ix) | (morton_spread(iy) << 1) | (morton_spread(iz) << 2)
     return keys
 
 

@@ -103,9 +103,9 @@ class Hydro(ForceModule):
         """The rows whose density, h and pressure the pass makes: the active ones and, with
         boundary particles (global steps), every boundary row too (their density summed over
         their neighbours as the gas's; the wall models of the free-surface work replace it)."""
-        p = sim.particles
-        if p.all_gas:
+        if sim.all_gas:
             return sim.active
+        p = sim.particles
         return np.union1d(sim.active, np.flatnonzero(p.ptype == types.BOUNDARY))
 
     def equal_masses(self, sim) -> bool:
