@@ -5,15 +5,18 @@
 
 The runs (the acceptance of the particle-types issue): Sod 1D (the default config), Sedov 3D
 16^3 to t = 0.02 with global and with individual steps, Kelvin-Helmholtz 2D 32^2 to t = 0.1
-with Cullen-Dehnen + conductivity. Each run is made twice and the second one kept, so that
-both codes compare numba's cached kernels (see ``lucy.jit``: fresh and cached code round
-differently at ~1e-15). Every dataset of /PartType0 of the last snapshot is compared with
-``np.array_equal`` (bit for bit, NaN never expected); exit code 1 on any difference.
+with Cullen-Dehnen + conductivity. Each run is made twice, in processes of their own, and the
+second one kept, so that both codes compare numba's cached kernels whatever the state of the
+cache before (see ``lucy.jit``: freshly compiled and cached code round differently at ~1e-15,
+up to ~1e-10 in the accelerations at the end of the Sod run). Every dataset of /PartType0 of
+the last snapshot is compared with ``np.array_equal`` (bit for bit, NaN never expected); exit
+code 1 on any difference.
 """
 
 from __future__ import annotations
 
 import argparse
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -49,14 +52,22 @@ RUNS = {
 }
 
 
-def final_arrays(name: str, config: str, overrides: list[str], out: Path) -> dict:
-    import lucy
+RUN = """
+import sys
+import lucy
+config, out, *overrides = sys.argv[1:]
+sim = lucy.Simulation.from_config(config, overrides=[*overrides, f"output.dir={out}"])
+sim.run(progress=False, quiet=True)
+"""
 
+
+def final_arrays(name: str, config: str, overrides: list[str], out: Path) -> dict:
     arrays = {}
     for rep in range(2):
+        # each run in a process of its own: the second loads every kernel from numba's cache
+        # (which the first filled, if it was empty), whatever state the cache was in before
         d = out / f"{name}-{rep}"
-        sim = lucy.Simulation.from_config(config, overrides=[*overrides, f"output.dir={d}"])
-        sim.run(progress=False, quiet=True)
+        subprocess.run([sys.executable, "-c", RUN, config, str(d), *overrides], check=True)
     last = sorted(d.glob("snapshot_*.hdf5"))[-1]
     with h5py.File(last, "r") as f:
         for group in f:
