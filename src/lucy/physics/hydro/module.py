@@ -205,52 +205,36 @@ class Hydro(ForceModule):
     def add_rates(self, sim, rows: np.ndarray) -> None:
         """Add the pressure, viscous and conductive rates of ``rows`` (the active particles:
         ``prepare`` made their density) and make their Courant signal speed."""
-        ph = sim.physics
         p = sim.particles
-        nl = sim.nlist
-        act = rows
-        frc.forces(
-            act,
-            self.pack(sim),
-            p.a,
-            p.du,
-            p.maxmu,
-            p.vsmax,
-            nl.span,
-            nl.idx,
-            sim.box.lo,
-            nl.period,
-            nl.max_radius,
-            nl.max_length,
-            *ph.force_params,
-        )
-        frc.signal_speed(act, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
+        frc.forces(rows, self.pack(sim), p.a, p.du, p.maxmu, p.vsmax, *self._lists_and_law(sim))
+        self._signal_speed(sim, rows)
 
     def pair_pass(self, sim, active, is_active, q, ub, near, nn, cross, cnt) -> None:
         """Block steps: the rates of the active particles (added), their signal maxima and the
         short lists of their pairs (``forces.block_pairs``), then their Courant signal speed."""
-        ph = sim.physics
         p = sim.particles
-        nl = sim.nlist
         frc.block_pairs(
-            active,
-            is_active,
-            q,
-            p.a,
-            p.du,
-            p.maxmu,
-            p.vsmax,
-            ub,
-            near,
-            nn,
-            cross,
-            cnt,
+            active, is_active, q, p.a, p.du, p.maxmu, p.vsmax, ub, near, nn, cross, cnt,
+            *self._lists_and_law(sim),
+        )  # fmt: skip
+        self._signal_speed(sim, active)
+
+    @staticmethod
+    def _lists_and_law(sim) -> tuple:
+        # the trailing arguments of both pair loops: the lists, the box, the pair law's numbers
+        nl = sim.nlist
+        return (
             nl.span,
             nl.idx,
             sim.box.lo,
             nl.period,
             nl.max_radius,
             nl.max_length,
-            *ph.force_params,
+            *sim.physics.force_params,
         )
-        frc.signal_speed(active, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
+
+    @staticmethod
+    def _signal_speed(sim, rows) -> None:
+        ph = sim.physics
+        p = sim.particles
+        frc.signal_speed(rows, p.cs, p.alpha, p.maxmu, p.vsmax, ph.beta, ph.visc_form, p.vsig)
