@@ -15,7 +15,12 @@ pair pass, so that ``block_impulses`` evaluates only the active pairs with other
 (``block_speed_patches/inactive-records-in-pass1-bffdc90.patch``; 32^3, 1 thread: the pass
 +25%, ``scatter_impulses`` +67% on 8-column records, ``block_impulses`` no faster, the run
 x1.10 by ``ab.py``); the step records (t0, t1, t_wake, t1_prev) packed in one array for the
-pair loops (dd62c84; 64^3: block_impulses and scatter_impulses unchanged).
+pair loops (dd62c84; 64^3: block_impulses and scatter_impulses unchanged); partial rebuilds
+that keep, in a new frame, the lists still valid by a cell-local drift test and reset only the
+radii and lists near the particles that outran theirs
+(``block_speed_patches/partial-rebuilds-2cf100b.patch``; 64^3, 1 thread, CPU 47.4 s against
+38.1 s: at 20 cells across, the shell and the cells within reach of it are most of the box, so
+few lists are kept while the rebuilds double, 201 against 99).
 
 ``--rows-stats``: the block events' health check alone (``particles.rows_stats``: sum, min,
 max of 24 arrays, 6 of them vectors, of 263 340 rows, over 50 to 263 340 random rows):
