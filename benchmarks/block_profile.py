@@ -18,9 +18,11 @@ x1.10 by ``ab.py``); the step records (t0, t1, t_wake, t1_prev) packed in one ar
 pair loops (dd62c84; 64^3: block_impulses and scatter_impulses unchanged); partial rebuilds
 that keep, in a new frame, the lists still valid by a cell-local drift test and reset only the
 radii and lists near the particles that outran theirs
-(``block_speed_patches/partial-rebuilds-2cf100b.patch``; 64^3, 1 thread, CPU 47.4 s against
-38.1 s: at 20 cells across, the shell and the cells within reach of it are most of the box, so
-few lists are kept while the rebuilds double, 201 against 99).
+(``block_speed_patches/partial-rebuilds-2cf100b.patch``, its RESERVE set to 0.1; 64^3, 1
+thread, ``ab.py --stepping individual``: 41.5 s against 31.5 s, b / a 1.32: at 20 cells across,
+the shell and the cells within reach of it are most of the box, so few lists are kept while
+the rebuilds double, 201 against 99; ``list_locality.py`` gives the share a local test would
+keep with no reserve).
 
 ``--rows-stats``: the block events' health check alone (``particles.rows_stats``: sum, min,
 max of 24 arrays, 6 of them vectors, of 263 340 rows, over 50 to 263 340 random rows):
