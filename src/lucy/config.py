@@ -20,7 +20,7 @@ from lucy.errors import InputError
 from lucy.geometry import GeometryConfig, parse_gauges, parse_geometry
 from lucy.physics.kernels import KERNELS, canonical_name
 from lucy.physics.moorings.spec import MooringsConfig, parse_moorings
-from lucy.physics.water.wavemaker import (
+from lucy.physics.water.spec import (
     DampingConfig,
     WavemakerConfig,
     parse_damping,
@@ -244,7 +244,7 @@ class Config:
     water: WaterConfig = WaterConfig()
     geometry: GeometryConfig = GeometryConfig()
     moorings: MooringsConfig = MooringsConfig()  # (lucy.physics.moorings.spec)
-    wavemaker: WavemakerConfig = WavemakerConfig()  # (lucy.physics.water.wavemaker)
+    wavemaker: WavemakerConfig = WavemakerConfig()  # (lucy.physics.water.spec)
     damping: DampingConfig = DampingConfig()
     source: str = "<config>"  # file the config came from
 

@@ -22,6 +22,7 @@ from lucy.analysis.waves import (
 from lucy.config import load_config
 from lucy.errors import InputError
 from lucy.physics.water import wavemaker as wmk
+from lucy.physics.water.spec import WavemakerConfig
 from lucy.run.simulation import Simulation
 
 G = 9.81
@@ -319,7 +320,7 @@ def test_piston_transfer_far_field_is_biesel_and_the_flux_at_the_face_is_the_pis
 
 def test_piston_response_of_the_ramped_stroke():
     """Linear theory in time: nothing ahead of the front, Biesel's height behind it."""
-    spec = wmk.WavemakerConfig(enabled=True, depth=0.5, waveheight=0.05, waveperiod=1.2, ramp=2.0)
+    spec = WavemakerConfig(enabled=True, depth=0.5, waveheight=0.05, waveperiod=1.2, ramp=2.0)
     paddle = wmk.Wavemaker(spec, np.arange(1), np.zeros((1, 3)), G)
     t = np.arange(0.0, 16.0, 0.006)
     X = np.array([paddle.displacement(s)[0] for s in t])
