@@ -149,9 +149,12 @@ def test_a_rebuild_frees_the_old_lists_first(stepping, tmp_path, monkeypatch):
         return real_permute(self, order)
 
     monkeypatch.setattr(Simulation, "_permute", permute_spy)
-    # every particle moves by more than its skin: the next step must rebuild
+    # neighbours move apart by more than their skin (every other particle one way, the rest
+    # the other): the next step must rebuild
     sim.particles.v[:] = 0.0
-    sim.particles.x[:, 0] += 0.6 * sim.physics.skin * sim.physics.support * sim.particles.h.max()
+    shift = 0.6 * sim.physics.skin * sim.physics.support * sim.particles.h.max()
+    sim.particles.x[::2, 0] += shift
+    sim.particles.x[1::2, 0] -= shift
     if stepping == "individual":
         sim.integrator.event(sim)
     else:
@@ -159,3 +162,71 @@ def test_a_rebuild_frees_the_old_lists_first(stepping, tmp_path, monkeypatch):
     assert alive and not any(alive)  # (build_lists calls lazy_lists)
     assert not any(held)
     assert held or stepping == "individual"  # (a lazy build may keep the particles' order)
+
+
+def _moved(rng, x0, dim, flow, size):
+    # displacements of a flow that moves neighbours together (and some noise)
+    n = len(x0)
+    dx = np.zeros((n, 3))
+    centre = 0.5 * size
+    if flow == "translate":
+        dx[:, :dim] = 0.04 * rng.normal(size=dim)
+    elif flow == "expand":
+        dx[:, :dim] = 0.05 * (x0[:, :dim] - centre[:dim])
+    elif flow == "shear":
+        dx[:, 0] = 0.05 * np.sin(2 * np.pi * x0[:, min(1, dim - 1)])
+    dx[:, :dim] += 0.002 * rng.normal(size=(n, dim))
+    return dx
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    seed=st.integers(0, 2**31),
+    dim=st.sampled_from([1, 2, 3]),
+    periodic=st.booleans(),
+    flow=st.sampled_from(["translate", "expand", "shear", "noise"]),
+)
+def test_relative_excess_is_a_bound(seed, dim, periodic, flow):
+    # e_a (``relative_excess``) never exceeds d_a + max d, and every pair now within R_a - e_a
+    # of a was in a's list (built at x0): the lists serve every h_a <= (R_a - e_a) / support
+    rng = np.random.default_rng(seed)
+    n = {1: 200, 2: 500, 3: 800}[dim]
+    size = np.array([1.0, 0.8, 1.2])
+    x0 = np.zeros((n, 3))
+    x0[:, :dim] = rng.random((n, dim)) * size[:dim]
+    box = Box(dim=dim, size=size, periodic=[periodic] * 3)
+    radius = {1: 0.01, 2: 0.06, 3: 0.15}[dim] * rng.uniform(0.7, 1.5, n)
+    grid = nb.make_grid(x0, box, float(np.quantile(radius, 0.95)))
+    order = nb.spatial_order(x0, grid)
+    x0, radius = x0[order], radius[order]
+    nl = nb.build_lists(x0, radius, grid)
+    x = x0 + _moved(rng, x0, dim, flow, size)
+    box.wrap(x)
+    d = nb.drifts(x, x0, grid.period)
+    e = np.empty(n)
+    h = np.zeros(n)
+    nb.relative_excess(nl, x, h, 2.0, d, float(d.max()), e)
+    assert np.all(e <= d + d.max())
+    near = nb.brute_force_pairs(x, np.maximum(radius - e, 0.0), grid.period, symmetric=False)
+    for a in range(n):
+        assert np.isin(near[a], nl.neighbours_of(a)).all(), a
+
+
+def test_relative_excess_of_a_translation():
+    # every particle moved alike, by more than the plain test allows: the relative one holds
+    rng = np.random.default_rng(3)
+    n = 2000
+    x0 = rng.random((n, 3))
+    box = Box(dim=3, size=np.ones(3), periodic=[True] * 3)
+    radius = np.full(n, 0.1)
+    grid = nb.make_grid(x0, box, 0.1)
+    x0 = x0[nb.spatial_order(x0, grid)]
+    nl = nb.build_lists(x0, radius, grid)
+    x = x0 + np.array([0.01, -0.008, 0.012])
+    box.wrap(x)
+    d = nb.drifts(x, x0, grid.period)
+    h = np.full(n, 0.08 / 2.0)  # skin 0.02 < d_a + max d = 0.035
+    assert not nb.lists_valid(h, 2.0, radius, d, d.max())
+    e = np.empty(n)
+    least = nb.relative_excess(nl, x, h, 2.0, d, float(d.max()), e)
+    assert least >= 0.02 - 1e-12 and np.all(e < 1e-12)

@@ -7,8 +7,11 @@ reaches a), so that symmetric pair forces see every pair from both sides.
 
 A list stays valid while support h_a + |dx_a| + max_b |dx_b| <= R_a for all a (dx: drift since the
 build), so it is reused over several steps and by every pass of a step (density iteration,
-forces). Cells are visited in Morton (Z-curve) order and the particles are sorted into that order
-at each build, so that a pair loop walks memory nearly in order. The lists are "as of the build"
+forces); where that fails, while support h_a + e_a <= R_a, e_a a bound of |dx_a - dx_b| over the
+b near a (``relative_excess``): a flow that carries neighbours along together (a blast's
+shell, a bulk motion) keeps its lists longer. Cells are visited in Morton (Z-curve) order and
+the particles are sorted into that order at each build, so that a pair loop walks memory nearly
+in order. The lists are "as of the build"
 (positions x0 and radii R then): a build may make them all at once or, lazily, each when first
 needed (block timesteps, where an event reads only the lists of its active particles and their
 neighbours) -- the same lists, so one validity test serves both.
@@ -1286,6 +1289,189 @@ def lists_valid(h, support, radius, d, dmax):
             bad += 1
     return bad == 0
 
+
+#: the lists' validity also by the relative drifts of neighbours (``relative_excess``) where
+#: the plain test (``lists_valid``) fails
+RELATIVE_LISTS = True
+#: the relative test's cells: the lists' cells split this many times along each axis
+REL_SPLIT = 2
+#: and how many of them (along each axis) around a particle's it compares the drifts of (or
+#: one more, for the particles that reach farther)
+REL_REACH = 2
+
+
+@njit(cache=True, parallel=True)
+def _displacements(x, x0, period, delta):
+    # delta[a] = x_a - x0_a (minimum image)
+    for a in prange(x.shape[0]):
+        for k in range(3):
+            delta[a, k] = min_image(x[a, k] - x0[a, k], period[k])
+
+
+@njit(cache=True)
+def _cell_boxes(delta, cid, box):
+    # box[:, c] = (lo, hi) of the displacements in cell c (empty: lo = inf, hi = -inf); box
+    # (6, cells)
+    for c in range(box.shape[1]):
+        for k in range(3):
+            box[k, c] = np.inf
+            box[3 + k, c] = -np.inf
+    for a in range(delta.shape[0]):
+        c = cid[a]
+        for k in range(3):
+            box[k, c] = min(box[k, c], delta[a, k])
+            box[3 + k, c] = max(box[3 + k, c], delta[a, k])
+
+
+@njit(cache=True, inline="always")
+def _along(i, o, n, periodic):
+    # the index o cells from i along an axis of n (periodic: wrapped; else -1 beyond)
+    j = i + o
+    if periodic:
+        j = j % n
+    elif j >= n:
+        j = -1
+    return j
+
+
+@njit(cache=True, parallel=True)
+def _spread_boxes(box, out, axis, q, periodic):
+    # out[k, c] = the least (k < 3) or largest (k >= 3) box[k] over the cells within q of c
+    # along one axis; box and out (6, n2, n1, n0), distinct
+    nk, n2, n1, n0 = box.shape
+    for t in prange(nk * n2):
+        k = t // n2
+        i2 = t % n2
+        low = k < 3
+        for i1 in range(n1):
+            for i0 in range(n0):
+                out[k, i2, i1, i0] = box[k, i2, i1, i0]
+            for o in range(-q, q + 1):
+                if o == 0:
+                    continue
+                if axis == 2 or axis == 1:
+                    j = _along(i2 if axis == 2 else i1, o, n2 if axis == 2 else n1, periodic)
+                    if j < 0:
+                        continue
+                    j2 = j if axis == 2 else i2
+                    j1 = j if axis == 1 else i1
+                    if low:
+                        for i0 in range(n0):
+                            out[k, i2, i1, i0] = min(out[k, i2, i1, i0], box[k, j2, j1, i0])
+                    else:
+                        for i0 in range(n0):
+                            out[k, i2, i1, i0] = max(out[k, i2, i1, i0], box[k, j2, j1, i0])
+                else:
+                    # the cells whose neighbour o along the axis is inside it (views, indexed
+                    # from 0: the loop vectorises), then (periodic) the others, wrapped
+                    f = max(0, -o)
+                    e = min(n0, n0 - o)
+                    dst = out[k, i2, i1, f:e]
+                    src = box[k, i2, i1, f + o : e + o]
+                    if low:
+                        for i in range(e - f):
+                            dst[i] = min(dst[i], src[i])
+                    else:
+                        for i in range(e - f):
+                            dst[i] = max(dst[i], src[i])
+                    if periodic:
+                        wrap = range(n0 - o, n0) if o > 0 else range(0, -o)
+                        for i0 in wrap:
+                            v = box[k, i2, i1, (i0 + o) % n0]
+                            w = out[k, i2, i1, i0]
+                            out[k, i2, i1, i0] = min(w, v) if low else max(w, v)
+
+
+@njit(cache=True, parallel=True)
+def _relative_rows(delta, cid, boxes, cover, radius, h, support, d, dmax, out):
+    # out[a] = the smaller of d_a + dmax and the farthest corner from delta_a of a's cell's
+    # box in boxes[i] (6, cells), the first i with cover[i] >= R_a + d_a + dmax (none: d_a +
+    # dmax); returns min_a (R_a - support h_a - out[a])
+    margin = np.inf
+    for a in prange(delta.shape[0]):
+        e = d[a] + dmax
+        for i in range(cover.shape[0]):
+            if radius[a] + e <= cover[i]:
+                c = cid[a]
+                s = 0.0
+                for k in range(3):
+                    lo = boxes[i, k, c]
+                    hi = boxes[i, 3 + k, c]
+                    f = max(abs(delta[a, k] - lo), abs(delta[a, k] - hi))
+                    s += f * f
+                e = min(e, math.sqrt(s))
+                break
+        out[a] = e
+        margin = min(margin, radius[a] - support * h[a] - e)
+    return margin
+
+
+@njit(cache=True, parallel=True)
+def rows_least_margin(rows, h, support, radius, e):
+    """min (R_a - support h_a - e_a) over the particles ``rows``."""
+    least = np.inf
+    for i in prange(rows.shape[0]):
+        a = rows[i]
+        least = min(least, radius[a] - support * h[a] - e[a])
+    return least
+
+
+def relative_excess(
+    nl: NeighbourList, x, h, support, d, dmax, out, scratch: dict | None = None
+) -> float:
+    """The relative drift test of the lists ``nl`` (positions x now, drifts d = |x - x0| and
+    their largest dmax): out[a] = e_a, a bound of |dx_a - dx_b| (dx the displacements since
+    the build) over every b that may now be within support max(h_a, h_b) of a; returns min_a
+    (R_a - support h_a - e_a). The lists are valid while that is >= 0, as ``lists_valid``
+    with d_a + max_b d_b replaced by e_a: a pair with r_ab < support h_a (h_a the larger) now
+    had r_ab + |dx_a - dx_b| < R_a at the build. On cells of the build's positions (the
+    lists' split REL_SPLIT times), a b beyond the q cells around a's along some axis was at
+    least q widths away: when that is >= R_a + d_a + dmax, too far to be within support h_a
+    <= R_a - d_a - d_b now, and e_a is the farthest corner from dx_a of the box of the
+    displacements of the particles in those cells (q = REL_REACH or one more; else e_a =
+    d_a + dmax). A flow that moves its particles together (a blast's shell) keeps e_a near the
+    drift, not twice the largest one. ``scratch``: a dict that keeps the work arrays from call to
+    call (fresh memory costs page faults)."""
+    n = len(x)
+    split = REL_SPLIT
+    ncell = nl.grid_ncell * np.where(nl.grid_ncell > 1, split, 1)
+    width = nl.grid_width * nl.grid_ncell / ncell
+    period = nl.period
+    total = int(np.prod(ncell))
+    scratch = {} if scratch is None else scratch
+
+    def work(name, shape, dtype=np.float64):
+        arr = scratch.get(name)
+        if arr is None or arr.shape != shape or arr.dtype != dtype:
+            arr = scratch[name] = np.empty(shape, dtype)
+        return arr
+
+    cid = getattr(nl, "_rel_cells", None)  # (the cell of each x0: one a build)
+    if cid is None:
+        cid = nl._rel_cells = _cell_ids(nl.x0, nl.grid_lo, width, ncell)
+    delta = work("rel_delta", (n, 3))
+    _displacements(x, nl.x0, period, delta)
+    # the boxes spread over the cells within q along each axis in turn, for q = REL_REACH
+    # (boxes[0]) and one more (boxes[1])
+    boxes = work("rel_boxes", (2, 6, total))
+    raw = work("rel_raw", (6, total))
+    spare = work("rel_spare", (6, total))
+    _cell_boxes(delta, cid, raw)
+    shape = (6, int(ncell[2]), int(ncell[1]), int(ncell[0]))
+    axes = [k for k in range(3) if ncell[k] > 1]
+    cover = np.full(2, math.inf)
+    plan = ((raw, boxes[0], (spare, boxes[1]), REL_REACH), (boxes[0], boxes[1], (spare, raw), 1))
+    for i, (src, dst, temps, q) in enumerate(plan):
+        if not axes:
+            dst[:] = src
+        for j, k in enumerate(axes):
+            to = dst if j == len(axes) - 1 else temps[j % 2]
+            periodic = bool(period[k] > 0.0)
+            _spread_boxes(src.reshape(shape), to.reshape(shape), k, q, periodic)
+            src = to
+            if not (periodic and 2 * (REL_REACH + i) + 1 >= ncell[k]):  # (else the whole axis)
+                cover[i] = min(cover[i], (REL_REACH + i) * float(width[k]))
+    return float(_relative_rows(delta, cid, boxes, cover, nl.radius, h, support, d, dmax, out))
 
 def brute_force_pairs(
     x: np.ndarray, radius: np.ndarray, period: np.ndarray, symmetric: bool = True

@@ -316,15 +316,26 @@ class BlockSteps:
             return
         d = sim._buffer("drift", p.n, np.float64)
         b = sim._drift_bound
+        rel = sim._relative
         none = np.zeros(0, dtype=np.int64)
         if LAZY_DRIFT and b is not None:
-            bound = b[0] + b[1] * (t_next - sim._t_now) * tick
-            if 2.0 * bound <= b[2]:
-                # every |x_a - x0_a| <= bound: R_a - support h_a - d_a >= bound >= every d_b
-                b[0] = bound
-                sim._stale = True
-                sim._known_drifts = (nl, d, bound, none)
-                return
+            if rel is not None:
+                # held by the relative test: each |dx_a - dx_b| has grown by at most 2 max|v| t
+                # since, and so its bound e_a (the near b too: ``nb.relative_excess``)
+                grown = rel[0] + 2.0 * b[1] * (t_next - sim._t_now) * tick
+                if grown <= rel[1]:
+                    rel[0] = grown
+                    sim._stale = True
+                    sim._known_drifts = (nl, sim._rel_excess, grown, none)
+                    return
+            else:
+                bound = b[0] + b[1] * (t_next - sim._t_now) * tick
+                if 2.0 * bound <= b[2]:
+                    # every |x_a - x0_a| <= bound: R_a - support h_a - d_a >= bound >= every d_b
+                    b[0] = bound
+                    sim._stale = True
+                    sim._known_drifts = (nl, d, bound, none)
+                    return
         box = sim.box
         dmax, margin, vmax, slack = nb.drift_check_all(
             p.x,
@@ -344,8 +355,20 @@ class BlockSteps:
         )
         sim._stale = False
         sim._drift_bound = np.array([dmax, vmax, slack])
+        sim._relative = sim._rel_excess = None
         if margin >= dmax:
             sim._known_drifts = (nl, d, dmax, none)
+            return
+        if nb.RELATIVE_LISTS:
+            e = np.empty(p.n)
+            least = nb.relative_excess(nl, p.x, p.h, ph.support, d, dmax, e)
+            if least >= 0.0:
+                sim._relative = np.array([0.0, least])
+                sim._rel_excess = e
+                sim._known_drifts = (nl, e, 0.0, none)
+                return
+        # (invalid: the check of every row in ensure_neighbours, then the build)
+        sim._known_drifts = (nl, d, dmax, np.arange(p.n, dtype=np.int64))
 
     def drift_rows(self, sim, rows: np.ndarray, d: np.ndarray) -> None:
         """Drift the particles ``rows`` to the current tick (the others may lag, see
@@ -379,7 +402,9 @@ class BlockSteps:
         touched = self.touched(sim)
         rebuilds = sim.n_rebuilds
         work = np.concatenate([sim.active, touched])
-        self.drift_rows(sim, work, d)  # (those this event reads)
+        # (those this event reads; their drifts to the drift buffer, which is d unless the
+        # relative test holds the lists)
+        self.drift_rows(sim, work, sim._buffer("drift", p.n, np.float64))
         elapsed = sim._buffer("elapsed", p.n, np.float64)  # read for the rows of work only
         ts.elapsed_rows(work, A["t0"], t_next, sim._tick, elapsed)
         self.predict(sim, work, elapsed)
@@ -421,6 +446,9 @@ class BlockSteps:
             vmax, slack = nb.rows_speed_slack(sim._work, A["v_half"], p.h, ph.support, nl.radius)
             b[1] = max(b[1], vmax)
             b[2] = min(b[2], slack)
+            if sim._relative is not None:
+                least = nb.rows_least_margin(sim._work, p.h, ph.support, nl.radius, sim._rel_excess)
+                sim._relative[1] = min(sim._relative[1], least)
         bt = sim._block_totals
         if bt is not None and bt.bound_to(p.m, p.v, p.u):
             mark_blocks(sim._work, bt.dirty)  # (the rows whose v, u this event changed)

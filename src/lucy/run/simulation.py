@@ -88,6 +88,8 @@ class Simulation:
         "particle_updates",
         "_unsorted_builds",
         "_drift_bound",
+        "_relative",
+        "_rel_excess",
         "_stale",
     )
     #: particle arrays that may hold NaN/inf by design (skipped by the NaN check of
@@ -206,6 +208,11 @@ class Simulation:
         # block steps: (bound of every drift since the build, largest speed, least R - support h)
         # while the lists hold, and whether some positions lag (aux t_x: the tick of each)
         self._drift_bound: np.ndarray | None = None
+        # block steps, while the lists hold by the relative test (``nb.relative_excess``) only:
+        # (the growth bound 2 max|v| t of every e_a since that test, the least R - support h -
+        # e_a) and the e_a of the test
+        self._relative: np.ndarray | None = None
+        self._rel_excess: np.ndarray | None = None
         self._stale = False
         self._t_next: int | None = None  # block steps: the next event's tick, once found
         self._block_totals: BlockTotals | None = None  # see _run_energies
@@ -493,6 +500,7 @@ class Simulation:
         self._known_drifts = None  # (holds the old lists)
         self._sync_positions()
         self._drift_bound = None
+        self._relative = self._rel_excess = None
         self.box.wrap(p.x)
         self._check_box()
         radius = ph.support * p.h * (1.0 + ph.skin)
@@ -593,7 +601,13 @@ class Simulation:
             d, dmax, rows = known[1], known[2], known[3]
             return d, dmax, bool(nb.lists_valid_rows(rows, h, support, nl.radius, d, dmax))
         d, dmax = self._drifts()
-        return d, dmax, bool(nb.lists_valid(h, support, nl.radius, d, dmax))
+        if nb.lists_valid(h, support, nl.radius, d, dmax):
+            return d, dmax, True
+        if not nb.RELATIVE_LISTS:
+            return d, dmax, False
+        # (the drifts of neighbours that move together: e_a in place of d_a + dmax)
+        e = np.empty(len(d))
+        return e, 0.0, nb.relative_excess(nl, self.particles.x, h, support, d, dmax, e) >= 0.0
 
     # -- derivatives ----------------------------------------------------------------------
     def compute_density(self, mode: int | None = None, curl: bool | None = None) -> None:
