@@ -1473,6 +1473,7 @@ def relative_excess(
                 cover[i] = min(cover[i], (REL_REACH + i) * float(width[k]))
     return float(_relative_rows(delta, cid, boxes, cover, nl.radius, h, support, d, dmax, out))
 
+
 def brute_force_pairs(
     x: np.ndarray, radius: np.ndarray, period: np.ndarray, symmetric: bool = True
 ) -> list[np.ndarray]:
