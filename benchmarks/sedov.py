@@ -23,12 +23,23 @@ so that the host's slow and fast spells (up to 2x over minutes here) hit both al
 after the other, the global run (minutes) and the individual one (under a minute) meet
 different spells, and the speed-ups of three pairs spread by 14-47% (2026-12-21/22: 3.61-5.32,
 3.99-5.15, 4.55-5.19 in three sets; in lockstep 4.45-4.64 and 4.45-5.15).
+
+``--processes`` (with ``--lockstep``): each run in a worker process of its own instead, as a
+run alone is. In one process libgomp counts the threads of both OpenMP teams, finds more of
+them than CPUs and throttles its spin-wait, so that a parallel region that follows some serial
+work waits for a futex wake-up (``benchmarks/omp_regions.py``: ~40 us a region against ~3 us
+with one team, on this 2-core host); the block-step run has the more such regions. Measured
+2026-12-24 15:09-15:19 UTC (64^3, the same code): 4.73, 4.74, 4.80x in worker processes, 4.63x
+in one process next (the individual run 19.9 s in both, the global one 95.6 s against 92.0 s).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
+import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -157,8 +168,86 @@ def run(
     }
 
 
+class PipeTurns:
+    """``Lockstep`` for a run in a worker process (``--processes``): the parent gives the turn by
+    a line on stdin; the run gives it back at each mark by a line on stdout."""
+
+    def __init__(self, name: str, t_end: float, turns: int) -> None:
+        self.dt = t_end / turns
+        self.mark = self.dt
+        self.wall = {name: 0.0}
+        self.cpu = {name: 0.0}
+        self.holding = False
+        self._t0 = (0.0, 0.0)
+
+    def acquire(self, name: str) -> None:
+        if not self.holding:
+            sys.stdin.readline()
+            self.holding = True
+        self._t0 = (time.perf_counter(), time.process_time())
+
+    def pause(self, name: str) -> None:
+        self.wall[name] += time.perf_counter() - self._t0[0]
+        self.cpu[name] += time.process_time() - self._t0[1]
+
+    def release(self, name: str, finished: bool = False) -> None:
+        if self.holding and not finished:
+            print(json.dumps({"turn": name}), flush=True)
+            self.holding = False
+
+    def before_step(self, name: str, t: float) -> None:
+        if t < self.mark * (1.0 - 1e-12):
+            return
+        while self.mark <= t * (1.0 + 1e-12):
+            self.mark += self.dt
+        self.pause(name)
+        self.release(name)
+        self.acquire(name)
+
+
+def worker(args) -> None:
+    """One run of a process-lockstep pair (``--worker KIND``): compiled, then ready; the run
+    takes its turns from the parent; its result last, as JSON."""
+    import numba
+
+    numba.set_num_threads(args.threads)
+    run(8, 0.01, args.worker)  # compile
+    print(json.dumps({"ready": args.worker}), flush=True)
+    lock = PipeTurns(args.worker, args.t_end, args.lockstep)
+    res = run(args.n, args.t_end, args.worker, args.events, lock)
+    print(json.dumps({"result": res}), flush=True)
+
+
+def pair_processes(args, kinds: tuple[str, ...]) -> list[dict]:
+    """The runs of ``kinds`` side by side, each in a worker process, taking turns in that
+    order (``--processes``)."""
+    procs = {}
+    for k in kinds:
+        cmd = [sys.executable, __file__, "--worker", k, "--n", str(args.n), "--t-end"]
+        cmd += [str(args.t_end), "--threads", str(args.threads), "--lockstep", str(args.lockstep)]
+        cmd += ["--events"] if args.events else []
+        procs[k] = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        json.loads(procs[k].stdout.readline())  # (ready)
+    res: dict[str, dict] = {}
+    while len(res) < len(kinds):
+        for k in kinds:
+            if k in res:
+                continue
+            procs[k].stdin.write("go\n")
+            procs[k].stdin.flush()
+            line = procs[k].stdout.readline()
+            if not line:
+                raise RuntimeError(f"the {k} run's worker ended without its result")
+            msg = json.loads(line)
+            if "result" in msg:
+                res[k] = msg["result"]
+                procs[k].wait()
+    return [res[k] for k in kinds]
+
+
 def pair(n: int, t_end: float, kinds: tuple[str, ...], events: bool, turns: int) -> list[dict]:
-    """The runs of ``kinds`` side by side (``Lockstep``), in that order."""
+    """The runs of ``kinds`` side by side in threads of this process (``Lockstep``), in that
+    order."""
     lock = Lockstep(kinds, t_end, turns)
     res: dict[str, dict] = {}
     err: list[BaseException] = []
@@ -211,7 +300,14 @@ def main() -> None:
         metavar="K",
         help="each pair's runs side by side, taking turns at K marks of simulated time",
     )
+    ap.add_argument(
+        "--processes", action="store_true", help="--lockstep with each run in a worker process"
+    )
+    ap.add_argument("--worker", choices=("global", "individual"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.worker:
+        worker(args)
+        return
     import numba
 
     import lucy
@@ -225,10 +321,17 @@ def main() -> None:
     )
     kinds = ("global", "individual") if args.stepping == "both" else (args.stepping,)
     if args.lockstep and len(kinds) == 2:
-        print(f"lockstep: the two runs of each pair taking turns at {args.lockstep} marks")
-        runs = [
-            pair(args.n, args.t_end, kinds, args.events, args.lockstep) for _ in range(args.repeat)
-        ]
+        where = "worker processes" if args.processes else "threads of this process"
+        print(
+            f"lockstep: the two runs of each pair taking turns at {args.lockstep} marks, in {where}"
+        )
+        if args.processes:
+            runs = [pair_processes(args, kinds) for _ in range(args.repeat)]
+        else:
+            runs = [
+                pair(args.n, args.t_end, kinds, args.events, args.lockstep)
+                for _ in range(args.repeat)
+            ]
     else:
         # interleaved (g, i, g, i, ...): a shared machine's drifts hit both alike
         runs = [
