@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 from conftest import lattice_box, sim_from_particles
 
+from lucy.domain import neighbours as nb
+
 SCHEMES = [
     {},
     {"hydro": {"energy": "symmetric"}},
@@ -97,13 +99,19 @@ def test_total_energy_drift(energy, dim, stepping, tmp_path):
     assert abs(e1["e_kin"] / e0["e_kin"] - 1.0) > 0.05
 
 
+@pytest.mark.parametrize("relative", [True, False])
 @pytest.mark.parametrize("stepping", ["global", "individual"])
 @pytest.mark.parametrize("dim,lattice", [(1, "cubic"), (2, "hexagonal"), (3, "cubic"), (3, "hcp")])
-def test_uniform_flow_through_periodic_boundaries(dim, lattice, stepping, tmp_path):
+def test_uniform_flow_through_periodic_boundaries(
+    dim, lattice, stepping, relative, tmp_path, monkeypatch
+):
     """Galilean invariance: a lattice in uniform motion feels no force, crossing the box.
 
     The hcp lattice is not a Bravais lattice: it is in equilibrium only when the box fits it
-    exactly (no stretch), so its box is (12 d, 14 sqrt(3)/2 d, 14 sqrt(2/3) d)."""
+    exactly (no stretch), so its box is (12 d, 14 sqrt(3)/2 d, 14 sqrt(2/3) d). Without the
+    relative test of the lists (``nb.relative_excess``) the lists are built again as the
+    lattice crosses the box; with it they may hold throughout (every neighbour moves alike)."""
+    monkeypatch.setattr(nb, "RELATIVE_LISTS", relative)
     n = 12 if dim == 3 else 32
     size = [1.0, 1.0, 1.0]
     if lattice == "hcp":
@@ -123,4 +131,4 @@ def test_uniform_flow_through_periodic_boundaries(dim, lattice, stepping, tmp_pa
         t += dt
         assert np.abs(q.a).max() < 1e-11 * scale
     np.testing.assert_allclose(q.v[:, :dim], np.broadcast_to(v0, (q.n, dim)), atol=1e-12)
-    assert sim.n_rebuilds >= 2
+    assert sim.n_rebuilds >= 2 or relative
