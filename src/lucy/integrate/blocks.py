@@ -360,8 +360,9 @@ class BlockSteps:
             sim._known_drifts = (nl, d, dmax, none)
             return
         if nb.RELATIVE_LISTS:
-            e = np.empty(p.n)
-            least = nb.relative_excess(nl, p.x, p.h, ph.support, d, dmax, e)
+            # (one buffer: the e of an earlier test is dropped above)
+            e = sim._buffer("rel_excess", p.n, np.float64)
+            least = nb.relative_excess(nl, p.x, p.h, ph.support, d, dmax, e, sim._buffers)
             if least >= 0.0:
                 sim._relative = np.array([0.0, least])
                 sim._rel_excess = e

@@ -606,8 +606,9 @@ class Simulation:
         if not nb.RELATIVE_LISTS:
             return d, dmax, False
         # (the drifts of neighbours that move together: e_a in place of d_a + dmax)
-        e = np.empty(len(d))
-        return e, 0.0, nb.relative_excess(nl, self.particles.x, h, support, d, dmax, e) >= 0.0
+        e = self._buffer("rel_excess_check", len(d), np.float64)
+        least = nb.relative_excess(nl, self.particles.x, h, support, d, dmax, e, self._buffers)
+        return e, 0.0, least >= 0.0
 
     # -- derivatives ----------------------------------------------------------------------
     def compute_density(self, mode: int | None = None, curl: bool | None = None) -> None:

@@ -62,6 +62,16 @@ def _unknown(raw: dict, cls: type, section: str, source: str) -> None:
                              key=f"[{section}] {key}", value=raw[key])  # fmt: skip
 
 
+def _table(raw: Any, cls: type, section: str, source: str) -> bool:
+    # whether the section is given (a table of known keys: InputError otherwise)
+    if not raw:
+        return False
+    if not isinstance(raw, dict):
+        raise InputError("must be a table", file=source, key=f"[{section}]", value=raw)
+    _unknown(raw, cls, section, source)
+    return True
+
+
 def _flag(raw: dict, section: str, source: str) -> bool:
     v = raw.get("enabled", True)  # (a section that is given is on unless enabled = false)
     if not isinstance(v, bool):
@@ -71,12 +81,9 @@ def _flag(raw: dict, section: str, source: str) -> bool:
 
 def parse_wavemaker(raw: Any, source: str) -> WavemakerConfig:
     """``[wavemaker]`` -> :class:`WavemakerConfig`, checked (InputError, exit 2)."""
-    if not raw:
-        return WavemakerConfig()
-    if not isinstance(raw, dict):
-        raise InputError("must be a table", file=source, key="[wavemaker]", value=raw)
     sec = "wavemaker"
-    _unknown(raw, WavemakerConfig, sec, source)
+    if not _table(raw, WavemakerConfig, sec, source):
+        return WavemakerConfig()
     kind = raw.get("type", "piston")
     if kind not in PADDLE_TYPES:
         raise InputError(f"must be one of {', '.join(PADDLE_TYPES)}", file=source,
@@ -109,12 +116,9 @@ def parse_wavemaker(raw: Any, source: str) -> WavemakerConfig:
 
 def parse_damping(raw: Any, source: str) -> DampingConfig:
     """``[damping]`` -> :class:`DampingConfig`, checked (limitmax > limitmin, redumax > 0)."""
-    if not raw:
-        return DampingConfig()
-    if not isinstance(raw, dict):
-        raise InputError("must be a table", file=source, key="[damping]", value=raw)
     sec = "damping"
-    _unknown(raw, DampingConfig, sec, source)
+    if not _table(raw, DampingConfig, sec, source):
+        return DampingConfig()
     lo = _number(raw, "limitmin", sec, source, lambda v: True, "must be a number (x)", None)
     hi = _number(raw, "limitmax", sec, source, lambda v: v > lo, "must be a number > limitmin",
                  None)  # fmt: skip
