@@ -616,16 +616,19 @@ class Simulation:
         (``Hydro.density``)."""
         self.hydro.density(self, mode, curl)
 
-    def compute_derivatives(self, t_eval: float | None = None) -> None:
+    def compute_derivatives(self, t_eval: float | None = None, rates: bool = True) -> None:
         """All time derivatives of the active particles from the current state, evaluated at
         time ``t_eval`` (default: the current time; it sets the step of the viscosity switch):
-        each module prepares (hydro: density, EOS, switches), then adds its rates."""
+        each module prepares (hydro: density, EOS, switches), then adds its rates (unless
+        ``rates`` is False: the preparation only)."""
         t_eval = self.time if t_eval is None else t_eval
         elapsed = t_eval - self._t_eval
         self._t_eval = t_eval
         elapsed = np.full(self.particles.n, elapsed)
         for mod in self.modules:
             mod.prepare(self, elapsed)  # (hydro's may re-sort the particles)
+        if not rates:
+            return
         act = self.active
         ts.zero_rows(act, self.particles.a, self.particles.du)
         for mod in self.modules:
@@ -668,7 +671,9 @@ class Simulation:
         if self.physics.continuity and not np.any(self.particles.rho):
             # initial densities (and h) by summation; evolved by the continuity equation after
             self.compute_density(mode=dens.MODE_GRADH)
-        self.compute_derivatives()
+        # (block steps: the integrator's start makes the rates, in its pass that also makes the
+        # pair lists of the first kicks)
+        self.compute_derivatives(rates=not self.individual)
         if self.individual:
             self.integrator.start(self)
         self._initialised = True
