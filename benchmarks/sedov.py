@@ -31,6 +31,9 @@ work waits for a futex wake-up (``benchmarks/omp_regions.py``: ~40 us a region a
 with one team, on this 2-core host); the block-step run has the more such regions. Measured
 2026-12-24 15:09-15:19 UTC (64^3, the same code): 4.73, 4.74, 4.80x in worker processes, 4.63x
 in one process next (the individual run 19.9 s in both, the global one 95.6 s against 92.0 s).
+A whole block-step run alone is not measurably slowed by an idle second team
+(``omp_regions.py --sedov 64``, 2026-12-24: medians 29.8 s with one team, 26.8 s with two; the
+runs 22.6-47.5 s on this host).
 """
 
 from __future__ import annotations
