@@ -85,11 +85,11 @@ def test_paddle_rows_follow_the_prescribed_motion(wm):
     seen = []
     inner = sim.compute_derivatives
 
-    def spy(t_eval=None):
+    def spy(t_eval=None, **kw):
         p = sim.particles
         rows = paddle.rows(sim)
         seen.append((t_eval, p.x[rows].copy(), p.v[rows].copy()))
-        inner(t_eval)
+        inner(t_eval, **kw)
 
     sim.compute_derivatives = spy
     sim.initialise()

@@ -671,11 +671,13 @@ class Simulation:
         if self.physics.continuity and not np.any(self.particles.rho):
             # initial densities (and h) by summation; evolved by the continuity equation after
             self.compute_density(mode=dens.MODE_GRADH)
-        # (block steps: the integrator's start makes the rates, in its pass that also makes the
-        # pair lists of the first kicks)
-        self.compute_derivatives(rates=not self.individual)
         if self.individual:
+            # (the integrator's start makes the rates, in its pass that also makes the pair
+            # lists of the first kicks)
+            self.compute_derivatives(rates=False)
             self.integrator.start(self)
+        else:
+            self.compute_derivatives()
         self._initialised = True
 
     def step(self, dt: float) -> None:
