@@ -52,31 +52,37 @@ import time
 import numpy as np
 
 
-def profile(n: int, t_end: float, top: int) -> None:
-    import numba
-
+def sedov(n: int, t_end: float, stepping: str = "individual"):
+    """The built-in Sedov run (n^3, to t_end), after an untimed compile on a tiny one."""
     from lucy.run.simulation import Simulation
 
-    numba.set_num_threads(1)
-
-    def make(n: int, t: float) -> Simulation:
-        over = [
-            f"initial_conditions.n={n}",
-            f"time.t_end={t}",
-            f"output.dt={t}",
-            "time.stepping=individual",
-        ]
+    def make(k: int, t: float) -> Simulation:
+        over = [f"initial_conditions.n={k}", f"time.t_end={t}", f"output.dt={t}"]
+        over.append(f"time.stepping={stepping}")
         return Simulation.from_config("sedov", overrides=over, outdir=tempfile.mkdtemp())
 
-    make(8, 0.01).run(progress=False, quiet=True)  # compile
-    sim = make(n, t_end)
+    make(8, 0.01).run(progress=False, quiet=True)
+    return make(n, t_end)
+
+
+def profiled_run(sim) -> tuple[cProfile.Profile, float, dict]:
+    """``sim.run()`` under cProfile on the CPU clock: the profile, CPU seconds, the summary."""
     prof = cProfile.Profile(time.process_time)
     c0 = time.process_time()
     prof.enable()
     summary = sim.run(progress=False, quiet=True)
     prof.disable()
+    return prof, time.process_time() - c0, summary
+
+
+def profile(n: int, t_end: float, top: int) -> None:
+    import numba
+
+    numba.set_num_threads(1)
+    sim = sedov(n, t_end)
+    prof, cpu, summary = profiled_run(sim)
     print(
-        f"N = {sim.particles.n}: CPU {time.process_time() - c0:.2f} s, {sim.step_count} events, "
+        f"N = {sim.particles.n}: CPU {cpu:.2f} s, {sim.step_count} events, "
         f"{sim.n_rebuilds} list builds, energy error {summary['energy_drift']:+.3e}"
     )
     pstats.Stats(prof).sort_stats("tottime").print_stats(top)
@@ -96,7 +102,6 @@ def per_update(n: int, t_end: float, stepping: str) -> None:
     import numba
 
     from lucy.physics.hydro import forces as frc
-    from lucy.run.simulation import Simulation
 
     numba.set_num_threads(1)
     counts = {"updates": 0, "candidates": 0, "pairs": 0}
@@ -114,20 +119,9 @@ def per_update(n: int, t_end: float, stepping: str) -> None:
         counts["candidates"] += int((span[active, 1] - span[active, 0]).sum())
 
     frc.block_pairs, frc.forces = counted_block_pairs, counted_forces
-    over = [f"time.stepping={stepping}"]
-    warm = [*over, "initial_conditions.n=8", "time.t_end=0.01", "output.dt=0.01"]
-    Simulation.from_config("sedov", overrides=warm, outdir=tempfile.mkdtemp()).run(
-        progress=False, quiet=True
-    )
-    counts.update(updates=0, candidates=0, pairs=0)
-    run = [*over, f"initial_conditions.n={n}", f"time.t_end={t_end}", f"output.dt={t_end}"]
-    sim = Simulation.from_config("sedov", overrides=run, outdir=tempfile.mkdtemp())
-    prof = cProfile.Profile(time.process_time)
-    c0 = time.process_time()
-    prof.enable()
-    sim.run(progress=False, quiet=True)
-    prof.disable()
-    cpu = time.process_time() - c0
+    sim = sedov(n, t_end, stepping)
+    counts.update(updates=0, candidates=0, pairs=0)  # (the compile's run not counted)
+    prof, cpu, _ = profiled_run(sim)
     own: dict[str, float] = {}
     for (_, _, name), (_, _, tt, _, _) in pstats.Stats(prof).stats.items():
         own[name] = own.get(name, 0.0) + tt

@@ -20,6 +20,7 @@ run anything in all.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import subprocess
 import sys
 import tempfile
@@ -48,6 +49,29 @@ def per_region(a: np.ndarray, k: int, gap: float) -> float:
     return (time.perf_counter() - t) / k - gap
 
 
+@contextlib.contextmanager
+def second_team(on: bool = True):
+    """While open (and ``on``): a second Python thread that has run a parallel function of its
+    own, so that a second OpenMP team, idle, stays in the process."""
+    if not on:
+        yield
+        return
+    stop = threading.Event()
+
+    def other() -> None:
+        tiny(np.zeros(100))
+        stop.wait()
+
+    th = threading.Thread(target=other)
+    th.start()
+    time.sleep(0.3)
+    try:
+        yield
+    finally:
+        stop.set()
+        th.join()
+
+
 def sedov_run(n: int, teams: int) -> float:
     """Wall time of the individual-step Sedov run (compiled first), with ``teams`` teams."""
     from lucy.run.simulation import Simulation
@@ -60,25 +84,11 @@ def sedov_run(n: int, teams: int) -> float:
 
     with tempfile.TemporaryDirectory() as tmp:
         make(8, tmp + "/warm", 0.01).run(progress=False, quiet=True)
-        stop = threading.Event()
-        th = None
-        if teams == 2:
-
-            def other() -> None:
-                tiny(np.zeros(100))
-                stop.wait()
-
-            th = threading.Thread(target=other)
-            th.start()
-            time.sleep(0.3)
-        sim = make(n, tmp + "/run")
-        t = time.perf_counter()
-        sim.run(progress=False, quiet=True)
-        wall = time.perf_counter() - t
-        stop.set()
-        if th is not None:
-            th.join()
-    return wall
+        with second_team(teams == 2):
+            sim = make(n, tmp + "/run")
+            t = time.perf_counter()
+            sim.run(progress=False, quiet=True)
+            return time.perf_counter() - t
 
 
 def main() -> None:
@@ -109,24 +119,14 @@ def main() -> None:
         f"numba {numba.__version__}, threading layer {numba.threading_layer()}, "
         f"{numba.get_num_threads()} threads"
     )
-    stop = threading.Event()
     for teams in (1, 2):
-        if teams == 2:
-
-            def other() -> None:
-                tiny(np.zeros(100))
-                stop.wait()
-
-            th = threading.Thread(target=other)
-            th.start()
-            time.sleep(0.3)
-        for gap in (0.0, 5e-4):
-            us = 1e6 * per_region(a, args.regions, gap)
-            print(
-                f"{teams} team(s), {gap * 1e3:.1f} ms of serial work between: {us:6.1f} us a region"
-            )
-    stop.set()
-    th.join()
+        with second_team(teams == 2):
+            for gap in (0.0, 5e-4):
+                us = 1e6 * per_region(a, args.regions, gap)
+                print(
+                    f"{teams} team(s), {gap * 1e3:.1f} ms of serial work between: "
+                    f"{us:6.1f} us a region"
+                )
 
 
 if __name__ == "__main__":
